@@ -1,0 +1,21 @@
+//! 2D geometry for every dualtile stage, under one numerical policy.
+//!
+//! * Coordinates are `f64` millimetres ([`Point`] is `glam::DVec2`).
+//! * Rings ([`Polygon`]) are stored open (the first point is not repeated).
+//!   Outer boundaries are counter-clockwise, holes clockwise.
+//! * Booleans and offsets run on i_overlay's integer grid at a fixed pitch of
+//!   [`tolerance::GRID_MM`]; results are therefore exact on that grid and
+//!   deterministic. All other tolerances live in [`tolerance`] too.
+mod bbox;
+mod polygon;
+mod region;
+pub mod svg;
+pub mod tolerance;
+
+pub use bbox::BoundingBox;
+pub use glam::{DAffine2, DVec2};
+pub use polygon::{Polygon, PolygonError};
+pub use region::{Join, PolygonWithHoles, Region};
+
+/// A point in millimetres.
+pub type Point = DVec2;
