@@ -6,13 +6,19 @@
 //! * Booleans and offsets run on i_overlay's integer grid at a fixed pitch of
 //!   [`tolerance::GRID_MM`]; results are therefore exact on that grid and
 //!   deterministic. All other tolerances live in [`tolerance`] too.
+mod arc;
 mod bbox;
+mod fit;
+mod hull;
 mod polygon;
+pub mod raster;
 mod region;
 pub mod svg;
 pub mod tolerance;
 
+pub use arc::{polyline_length, resample_polyline};
 pub use bbox::BoundingBox;
+pub use fit::similarity_fit;
 pub use glam::{DAffine2, DVec2};
 pub use polygon::{Polygon, PolygonError};
 pub use region::{Join, PolygonWithHoles, Region};

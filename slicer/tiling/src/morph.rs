@@ -1,0 +1,221 @@
+//! The coupled morph: T1's four arcs are moved towards both S1 and the
+//! aligned S2 while the tiling vertices stay fixed, and T2 follows.
+//!
+//! Formulation (a least-squares coupling in the spirit of Koizumi & Sugihara's
+//! eigenvalue Escherization, measured against Liu's hierarchical
+//! interpolation in the README). Every arc point x of T1 appears once on T1
+//! and once, placed by an isometry g, on T2. With S2 aligned to M by a
+//! similarity from the TAR/DSW correspondence,
+//!
+//!   min  w·Σ|x − a|² + (1 − w)·Σ|g(x) − b|²   (arc ends pinned to the vertices)
+//!
+//! has the closed form x = w·a + (1 − w)·g⁻¹(b), with b's ends moved onto the
+//! vertices by the least-squares linear correction. The similarity is then
+//! refitted to the new T2 and the arcs recomputed once. The weight w is chosen
+//! by measuring Liu's energy E on a few values and keeping the best valid one
+//! (w = 1 reproduces S1, which is always valid for a valid scheme).
+use dualtile_geom::{DAffine2, Point, Polygon, Region, similarity_fit};
+
+use crate::rules::{Layout, pin};
+use crate::shape::Shape;
+use crate::tar::{DswOptions, Tar, dsw};
+
+/// Morph options.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct MorphOptions {
+    /// λ of Liu Eq. 1: weight of the solid tile's deformation (default 0.5).
+    pub lambda: f64,
+    /// Arc weights w tried (1 = keep S1's arcs).
+    pub weights: Vec<f64>,
+    /// Samples per contour for TAR matching (default 64).
+    pub match_points: usize,
+}
+
+impl Default for MorphOptions {
+    fn default() -> Self {
+        Self { lambda: 0.5, weights: vec![0.25, 0.4, 0.55, 0.7, 0.85, 1.0], match_points: 64 }
+    }
+}
+
+/// Liu's per-shape deformation terms.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Deformation {
+    /// Eq. 3 after the best similarity alignment of the source to the tile.
+    pub phi: f64,
+    /// TAR dissimilarity in [0, 1] (1 − ω of Eq. 2).
+    pub tar: f64,
+    /// Self-intersection penalty: 0 for simple tiles (others are never emitted).
+    pub insec: f64,
+}
+
+impl Deformation {
+    /// F of Eq. 2, with ω taken as 1 − TAR dissimilarity so that 0 is perfect.
+    pub fn f(&self) -> f64 {
+        self.phi + self.insec + self.tar
+    }
+}
+
+/// A coupled pair of tiles.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Coupled {
+    pub arcs: [Vec<Point>; 4],
+    pub t1: Polygon,
+    pub t2: Polygon,
+    pub solid: Deformation,
+    pub hollow: Deformation,
+    /// E of Eq. 1.
+    pub energy: f64,
+    pub weight: f64,
+    /// S2 as aligned to T2 (for previews).
+    pub s2_aligned: Polygon,
+}
+
+/// Where S2 meets M: for an arc-length fraction along M, the fraction along
+/// S2 that DSW matched to it, and the similarity aligning S2 onto M.
+struct Correspondence {
+    /// Mean matched S2 sample (unwrapped, so increasing) for each M sample.
+    mean: Vec<f64>,
+    alignment: DAffine2,
+}
+
+impl Correspondence {
+    fn new(m: &Polygon, s2: &Polygon, n: usize) -> Self {
+        let (mr, sr) = (m.resampled(n), s2.resampled(n));
+        let found = dsw(&Tar::of_points(mr.points()), &Tar::of_points(sr.points()), &DswOptions::default());
+        let mut sum = vec![0.0; n];
+        let mut count = vec![0usize; n];
+        let mut last: Option<usize> = None;
+        let mut wraps = 0usize;
+        for &(i, j) in &found.pairs {
+            if last.is_some_and(|prev| j < prev) {
+                wraps += n;
+            }
+            last = Some(j);
+            sum[i] += (j + wraps) as f64;
+            count[i] += 1;
+        }
+        let mean = (0..n).map(|i| if count[i] > 0 { sum[i] / count[i] as f64 } else { i as f64 }).collect();
+        let from: Vec<Point> = found.pairs.iter().map(|&(_, j)| sr.points()[j]).collect();
+        let to: Vec<Point> = found.pairs.iter().map(|&(i, _)| mr.points()[i]).collect();
+        Self { mean, alignment: similarity_fit(&from, &to) }
+    }
+
+    /// The S2 fraction (unwrapped: may exceed 1) matched to M fraction `f` in [0, 1].
+    fn at(&self, f: f64) -> f64 {
+        let n = self.mean.len();
+        let x = (f * n as f64).clamp(0.0, n as f64);
+        let i = (x.floor() as usize).min(n - 1);
+        let t = x - i as f64;
+        let next = if i + 1 < n { self.mean[i + 1] } else { self.mean[0] + n as f64 };
+        (self.mean[i] * (1.0 - t) + next * t) / n as f64
+    }
+}
+
+/// Eq. 3: (Area(T ∪ S) − Area(T ∩ S)) / Area(T ∪ S).
+pub fn phi(t: &Polygon, s: &Polygon) -> f64 {
+    let (rt, rs) = (Region::from_polygon(t), Region::from_polygon(s));
+    let xor = rt.xor(&rs).area();
+    let inter = rt.intersection(&rs).area();
+    let union = xor + inter;
+    if union <= 0.0 { 1.0 } else { xor / union }
+}
+
+fn deformation(t: &Polygon, source_aligned: &Polygon, tar_t: &Tar, tar_s: &Tar) -> Deformation {
+    Deformation { phi: phi(t, source_aligned), tar: dsw(tar_t, tar_s, &DswOptions::default()).cost, insec: 0.0 }
+}
+
+/// Couples T1 and T2 for one scheme: `s1_arcs` are S1's arcs with their ends
+/// on the layout's vertices. `None` if no weight gives a valid tiling.
+pub fn morph(
+    layout: &Layout,
+    s1_arcs: &[Vec<Point>; 4],
+    s1: &Shape,
+    s2: &Shape,
+    options: &MorphOptions,
+) -> Option<Coupled> {
+    let n = options.match_points.max(16);
+    let m = layout.hollow(s1_arcs);
+    let piece_lengths: Vec<f64> =
+        layout.pieces.iter().map(|p| dualtile_geom::polyline_length(&s1_arcs[p.arc])).collect();
+    let total: f64 = piece_lengths.iter().sum();
+    let mut acc = 0.0;
+    let corners_m: [f64; 4] = std::array::from_fn(|p| {
+        let f = acc / total;
+        acc += piece_lengths[p];
+        f
+    });
+    let corr = Correspondence::new(&m, &s2.outline, n);
+    let tar_s1 = Tar::of(&s1.outline, n);
+    let tar_s2 = Tar::of(&s2.outline, n);
+    let s1_points: Vec<Point> = s1_arcs.iter().flat_map(|a| a[..a.len() - 1].iter().copied()).collect();
+    // M fractions of every point of every piece, in M's walk order.
+    let piece_fractions: Vec<Vec<f64>> = layout
+        .pieces
+        .iter()
+        .enumerate()
+        .map(|(p, piece)| {
+            let placed = layout.piece_points(piece, &s1_arcs[piece.arc]);
+            let mut s = corners_m[p] * total;
+            let mut out = Vec::with_capacity(placed.len());
+            for (q, pt) in placed.iter().enumerate() {
+                if q > 0 {
+                    s += pt.distance(placed[q - 1]);
+                }
+                out.push(s / total);
+            }
+            out
+        })
+        .collect();
+
+    // S2's pieces in T1's frame for a given alignment: each M point takes the
+    // S2 point DSW matched to it, so ears meet ears rather than equal lengths.
+    let s2_arcs = |alignment: DAffine2| -> ([Vec<Point>; 4], Vec<Point>, Polygon) {
+        let aligned = s2.outline.transformed(alignment);
+        let perimeter = aligned.perimeter();
+        let mut back: [Vec<Point>; 4] = Default::default();
+        let mut along_all = Vec::new();
+        for (p, piece) in layout.pieces.iter().enumerate() {
+            let along: Vec<Point> =
+                piece_fractions[p].iter().map(|&f| aligned.point_at(corr.at(f) * perimeter)).collect();
+            along_all.extend_from_slice(&along[..along.len() - 1]);
+            back[piece.arc] = layout.unplace(piece, &along);
+        }
+        (back, along_all, aligned)
+    };
+    let blend = |b: &[Vec<Point>; 4], w: f64| -> [Vec<Point>; 4] {
+        std::array::from_fn(|k| {
+            let (a, v0, v1) = (&s1_arcs[k], layout.vertices[k], layout.vertices[(k + 1) % 4]);
+            let b = pin(&b[k], v0, v1);
+            let mixed: Vec<Point> = a.iter().zip(&b).map(|(pa, pb)| *pa * w + *pb * (1.0 - w)).collect();
+            pin(&mixed, v0, v1)
+        })
+    };
+
+    let mut best: Option<Coupled> = None;
+    for &w in &options.weights {
+        let mut alignment = corr.alignment;
+        let mut result = None;
+        for _refit in 0..2 {
+            let (b, along, _) = s2_arcs(alignment);
+            let arcs = blend(&b, w);
+            let Ok((t1, t2)) = layout.couple(&arcs) else { break };
+            // Refit S2 to the coupled T2 (points correspond one to one).
+            let fit = similarity_fit(&along, t2.points());
+            alignment = fit * alignment;
+            result = Some((arcs, t1, t2));
+        }
+        let Some((arcs, t1, t2)) = result else { continue };
+        let s1_fit = similarity_fit(&s1_points, t1.points());
+        let (_, along, s2_aligned) = s2_arcs(alignment);
+        let s2_fit = similarity_fit(&along, t2.points());
+        let s2_aligned = s2_aligned.transformed(s2_fit);
+        let solid = deformation(&t1, &s1.outline.transformed(s1_fit), &Tar::of(&t1, n), &tar_s1);
+        let hollow = deformation(&t2, &s2_aligned, &Tar::of(&t2, n), &tar_s2);
+        let energy = options.lambda * solid.f() + (1.0 - options.lambda) * hollow.f();
+        if best.as_ref().is_none_or(|b| energy < b.energy) {
+            best = Some(Coupled { arcs, t1, t2, solid, hollow, energy, weight: w, s2_aligned });
+        }
+    }
+    best
+}

@@ -1,0 +1,272 @@
+//! The search over four-point choices × rules (Liu §4.2), and library
+//! suggestions. Everything is deterministic: no randomness is used, parallel
+//! results are sorted by (score, enumeration index) before they are cut.
+use dualtile_geom::{Point, Polygon};
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::candidates::candidate_vertices;
+use crate::morph::{Coupled, MorphOptions, morph};
+use crate::rules::{Layout, Rule, nearest_parallelogram, pin_arcs, split_arcs};
+use crate::shape::Shape;
+use crate::tar::{DswOptions, Tar, dsw};
+
+/// Search options, with the defaults the CLI uses.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct SearchOptions {
+    /// Rules tried (default all four).
+    pub rules: Vec<Rule>,
+    /// Candidate tiling vertices on S1 (default 16: 1820 four-point choices).
+    pub candidates: usize,
+    /// Schemes per rule kept after TAR matching for the full morph (default 6).
+    pub shortlist_per_rule: usize,
+    /// A rotation scheme's four points may be this far (share of S1's bounding
+    /// box diagonal) from a parallelogram; they are then moved onto the
+    /// nearest one (default 0.06).
+    pub parallelogram_tolerance: f64,
+    /// Every arc must hold at least this share of S1's contour (default 0.06).
+    pub min_arc_share: f64,
+    /// The hollow's area must be within this factor of S1's (default 4).
+    pub max_area_ratio: f64,
+    /// Isoperimetric-quotient fast reject in `suggest`: schemes whose hollow's
+    /// quotient differs from S2's by more than this are not matched (default 0.2).
+    pub iq_reject: f64,
+    /// Morph options (λ, weights, sample counts).
+    pub morph: MorphOptions,
+}
+
+impl Default for SearchOptions {
+    fn default() -> Self {
+        Self {
+            rules: Rule::ALL.to_vec(),
+            candidates: 16,
+            shortlist_per_rule: 6,
+            parallelogram_tolerance: 0.06,
+            min_arc_share: 0.06,
+            max_area_ratio: 4.0,
+            iq_reject: 0.2,
+            morph: MorphOptions::default(),
+        }
+    }
+}
+
+/// Why no tiling could be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SearchError {
+    #[error("{option} must be {expected}, got {got}")]
+    BadOption { option: &'static str, expected: &'static str, got: String },
+    #[error(
+        "no choice of four tiling vertices on `{shape}` gives non-overlapping copies under the rule(s) {rules}; try \
+         another rule or a shape with deeper concavities"
+    )]
+    NoValidScheme { shape: String, rules: String },
+    #[error("no library shape could be coupled with `{shape}`")]
+    NoSuggestion { shape: String },
+}
+
+impl SearchOptions {
+    pub fn validate(&self) -> Result<(), SearchError> {
+        let bad = |option, expected, got: String| Err(SearchError::BadOption { option, expected, got });
+        if !(0.0..=1.0).contains(&self.morph.lambda) {
+            return bad("lambda", "between 0 and 1", self.morph.lambda.to_string());
+        }
+        if self.rules.is_empty() {
+            return bad("rules", "at least one rule", "none".into());
+        }
+        if self.candidates < 4 {
+            return bad("candidates", "at least 4", self.candidates.to_string());
+        }
+        Ok(())
+    }
+}
+
+/// A valid placement of S1: four vertex indices and a rule.
+#[derive(Debug, Clone)]
+pub struct Scheme {
+    pub rule: Rule,
+    pub indices: [usize; 4],
+    pub layout: Layout,
+    /// S1's arcs with their ends on the layout's vertices.
+    pub arcs: [Vec<Point>; 4],
+    /// The hollow M between the copies.
+    pub hollow: Polygon,
+    tar: Tar,
+    iq: f64,
+}
+
+/// Every valid scheme for S1, in enumeration order (candidate quadruples in
+/// lexicographic order, rules in the order given).
+pub fn schemes(s1: &Shape, options: &SearchOptions) -> Vec<Scheme> {
+    let outline = &s1.outline;
+    let n = outline.len();
+    let cand = candidate_vertices(outline, options.candidates);
+    let min_gap = ((n as f64 * options.min_arc_share).ceil() as usize).max(2);
+    let diag = outline.bbox().diagonal();
+    let mut quads = Vec::new();
+    let c = cand.len();
+    for i in 0..c {
+        for j in i + 1..c {
+            for k in j + 1..c {
+                for l in k + 1..c {
+                    let idx = [cand[i], cand[j], cand[k], cand[l]];
+                    let gaps_ok = (0..4).all(|q| (idx[(q + 1) % 4] + n - idx[q]) % n >= min_gap);
+                    if gaps_ok {
+                        quads.push(idx);
+                    }
+                }
+            }
+        }
+    }
+    let jobs: Vec<([usize; 4], Rule)> =
+        quads.iter().flat_map(|q| options.rules.iter().map(move |r| (*q, *r))).collect();
+    let match_n = options.morph.match_points;
+    jobs.par_iter()
+        .filter_map(|&(idx, rule)| {
+            let raw = split_arcs(outline, idx);
+            let v = idx.map(|i| outline.points()[i]);
+            let (vertices, arcs) = if rule == Rule::Rotation {
+                let p = nearest_parallelogram(v);
+                if (0..4).any(|q| p[q].distance(v[q]) > options.parallelogram_tolerance * diag) {
+                    return None;
+                }
+                (p, pin_arcs(&raw, p))
+            } else {
+                (v, raw)
+            };
+            let layout = Layout::new(rule, vertices)?;
+            let (_, hollow) = layout.couple(&arcs).ok()?;
+            let ratio = hollow.area() / s1.area();
+            if ratio > options.max_area_ratio || ratio < 1.0 / options.max_area_ratio {
+                return None;
+            }
+            let tar = Tar::of(&hollow, match_n);
+            let iq = hollow.compactness();
+            Some(Scheme { rule, indices: idx, layout, arcs, hollow, tar, iq })
+        })
+        .collect()
+}
+
+/// One finished tiling scheme.
+#[derive(Debug, Clone)]
+pub struct Candidate {
+    pub scheme: Scheme,
+    pub coupled: Coupled,
+    /// TAR/DSW cost of matching S2 to the uncoupled hollow M.
+    pub match_cost: f64,
+}
+
+fn shortlist(
+    schemes: &[Scheme],
+    s2_tar: &Tar,
+    s2_iq: Option<(f64, f64)>,
+    per_rule: usize,
+    rules: &[Rule],
+) -> Vec<(f64, usize)> {
+    let mut scored: Vec<(f64, usize)> = schemes
+        .par_iter()
+        .enumerate()
+        .filter(|(_, s)| s2_iq.is_none_or(|(iq, tol)| (s.iq - iq).abs() <= tol))
+        .map(|(i, s)| (dsw(&s.tar, s2_tar, &DswOptions::default()).cost, i))
+        .collect();
+    scored.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    // The best few of every rule, so that each rule gets its chance at the morph.
+    let mut out = Vec::new();
+    for rule in rules {
+        out.extend(scored.iter().filter(|(_, i)| schemes[*i].rule == *rule).take(per_rule).copied());
+    }
+    out
+}
+
+fn finish(
+    schemes: &[Scheme],
+    picks: &[(f64, usize)],
+    s1: &Shape,
+    s2: &Shape,
+    options: &SearchOptions,
+) -> Vec<Candidate> {
+    let mut done: Vec<(usize, Candidate)> = picks
+        .par_iter()
+        .filter_map(|&(cost, i)| {
+            let scheme = &schemes[i];
+            let coupled = morph(&scheme.layout, &scheme.arcs, s1, s2, &options.morph)?;
+            Some((i, Candidate { scheme: scheme.clone(), coupled, match_cost: cost }))
+        })
+        .collect();
+    done.sort_by(|a, b| a.1.coupled.energy.total_cmp(&b.1.coupled.energy).then(a.0.cmp(&b.0)));
+    done.into_iter().map(|(_, c)| c).collect()
+}
+
+fn rule_names(rules: &[Rule]) -> String {
+    rules.iter().map(|r| r.name()).collect::<Vec<_>>().join(", ")
+}
+
+/// The best `top_k` tilings of S1 (solid) with S2 (hollow), best first.
+pub fn tile(s1: &Shape, s2: &Shape, top_k: usize, options: &SearchOptions) -> Result<Vec<Candidate>, SearchError> {
+    options.validate()?;
+    let all = schemes(s1, options);
+    let no_scheme = || SearchError::NoValidScheme { shape: s1.name.clone(), rules: rule_names(&options.rules) };
+    if all.is_empty() {
+        return Err(no_scheme());
+    }
+    let s2_tar = Tar::of(&s2.outline, options.morph.match_points);
+    let per_rule = options.shortlist_per_rule.max(top_k.div_ceil(options.rules.len()));
+    let picks = shortlist(&all, &s2_tar, None, per_rule, &options.rules);
+    let mut done = finish(&all, &picks, s1, s2, options);
+    if done.is_empty() {
+        return Err(no_scheme());
+    }
+    done.truncate(top_k.max(1));
+    Ok(done)
+}
+
+/// A library shape ranked as S2 for a given S1.
+#[derive(Debug, Clone)]
+pub struct Suggestion {
+    pub shape: Shape,
+    /// Liu's E of the best tiling found with it.
+    pub energy: f64,
+    pub best: Candidate,
+}
+
+/// Scores of a suggestion, for suggestions.json.
+#[derive(Debug, Clone, Serialize)]
+pub struct SuggestionScore {
+    pub rank: usize,
+    pub name: String,
+    pub energy: f64,
+    pub match_cost: f64,
+    pub rule: Rule,
+    pub fidelity_solid: f64,
+    pub fidelity_hollow: f64,
+}
+
+/// Ranks `library` as the second shape for S1 (Liu Fig. 8): the schemes of
+/// S1 are enumerated once; each library shape is matched only against
+/// hollows whose isoperimetric quotient is close to its own, and its best
+/// few are morphed.
+pub fn suggest(s1: &Shape, library: &[Shape], options: &SearchOptions) -> Result<Vec<Suggestion>, SearchError> {
+    options.validate()?;
+    let all = schemes(s1, options);
+    if all.is_empty() {
+        return Err(SearchError::NoValidScheme { shape: s1.name.clone(), rules: rule_names(&options.rules) });
+    }
+    let per_rule = options.shortlist_per_rule.div_ceil(2).max(1);
+    let mut ranked: Vec<(usize, Suggestion)> = library
+        .iter()
+        .enumerate()
+        .filter(|(_, s2)| s2.name != s1.name)
+        .filter_map(|(li, s2)| {
+            let s2_tar = Tar::of(&s2.outline, options.morph.match_points);
+            let iq = Some((s2.outline.compactness(), options.iq_reject));
+            let picks = shortlist(&all, &s2_tar, iq, per_rule, &options.rules);
+            let best = finish(&all, &picks, s1, s2, options).into_iter().next()?;
+            Some((li, Suggestion { shape: s2.clone(), energy: best.coupled.energy, best }))
+        })
+        .collect();
+    if ranked.is_empty() {
+        return Err(SearchError::NoSuggestion { shape: s1.name.clone() });
+    }
+    ranked.sort_by(|a, b| a.1.energy.total_cmp(&b.1.energy).then(a.0.cmp(&b.0)));
+    Ok(ranked.into_iter().map(|(_, s)| s).collect())
+}
