@@ -7,7 +7,7 @@ Animals face right unless said otherwise. Keep every part at least ~5 units wide
 
 import math
 
-from geom import C, E, P, S, T, U, arc_pts, bulge, finish, mirror_x, polar, sym, tube
+from geom import C, E, P, S, T, U, arc_pts, bulge, finish, mirror_x, polar, spline, sym, tube
 from shapely import affinity
 from shapely.geometry import Point, Polygon
 
@@ -273,3 +273,453 @@ def hand():
     thumb = tube([(32, 34), (20, 46), (12, 58)], [8, 6, 5.4])
     wrist = P([(36, 0), (62, 0), (64, 24), (34, 24)])
     return finish(U(palm, fingers, thumb, wrist))
+
+
+# ---------------------------------------------------------------- more animals
+
+
+@shape
+def elephant():
+    """Elephant standing, trunk hanging and curling, big ear, tusk."""
+    body = [E(42, 56, 27, 19), E(24, 58, 14, 16), E(58, 60, 14, 17)]
+    head = E(74, 68, 13, 14)
+    ear = S([(62, 80), (70, 76), (70, 56), (64, 40), (56, 46), (54, 66)])
+    trunk = tube([(82, 62), (88, 48), (88, 32), (90, 20), (95, 15), (98, 20)], [8, 6.5, 5.2, 4.4, 3.6, 3])
+    tusk = tube([(80, 52), (87, 46), (93, 47)], [3, 2.7, 2.4])
+    legs = [tube([(x, 46), (x, 6)], [7, 6]) for x in (15, 34, 56, 74)]
+    feet = [E(x, 6, 7, 3) for x in (15, 34, 56, 74)]
+    tail = U(tube([(12, 62), (6, 50), (6, 40)], [2.8, 2.6, 2.6]), E(6, 38, 3.2, 4))
+    return finish(U(body, head, ear, trunk, tusk, legs, feet, tail))
+
+
+@shape
+def giraffe():
+    """Giraffe standing, long neck, ossicones, long legs."""
+    body = [E(35, 52, 20, 11, 12), E(48, 56, 9, 11)]
+    neck = tube([(48, 58), (58, 76), (66, 94)], [8, 6, 5])
+    mane = tube([(44, 62), (54, 80), (62, 96)], [3, 3, 3])
+    head = tube([(66, 98), (80, 93)], [5.2, 3.6])
+    horns = [tube([(64, 101), (63, 108)], [2.6, 2.6]), E(63, 109, 3.2, 3.2), tube([(68, 101), (69, 107)], [2.6, 2.6]), E(69, 108, 3, 3)]
+    ear = T((62, 100), (56, 104), 2.6, 1.8)
+    legs = [
+        leg((20, 48), (19, 25), (19, 3), (5, 3, 2.8)),
+        leg((30, 46), (32, 25), (31, 3), (5, 3, 2.8)),
+        leg((45, 50), (45, 25), (46, 3), (5, 3, 2.8)),
+        leg((54, 50), (56, 25), (56, 3), (5, 3, 2.8)),
+    ]
+    tail = U(tube([(16, 55), (12, 44), (11, 34)], [2.6, 2.4, 2.4]), E(11, 32, 3, 4))
+    return finish(U(body, neck, mane, head, horns, ear, legs, tail))
+
+
+@shape
+def owl():
+    """Owl perched on a branch, ear tufts, wing tips crossing below."""
+    body = S([(50, 84), (72, 80), (73, 60), (68, 36), (58, 18), (50, 16), (42, 18), (32, 36), (27, 60), (28, 80)])
+    tufts = [tube([(34, 80), (29, 87), (26, 92)], [5.5, 4, 2.8]), tube([(66, 80), (71, 87), (74, 92)], [5.5, 4, 2.8])]
+    brow = bulge((30, 84), (70, 84), -4)
+    head = P([(28, 78)] + brow + [(72, 78)])
+    wings = [tube([(28, 60), (30, 36), (40, 14), (46, 8)], [5, 6, 4.5, 2.6]),
+             tube([(72, 60), (70, 36), (60, 14), (54, 8)], [5, 6, 4.5, 2.6])]
+    branch = C((6, 20), (94, 20), 4)
+    talons = [E(42, 23, 5, 3.5), E(58, 23, 5, 3.5)]
+    return finish(U(body, tufts, head, wings, branch, talons))
+
+
+@shape
+def frog():
+    """Frog seen from above, bulging eyes, bent hind legs, spread toes."""
+    body = E(50, 48, 18, 22)
+    head = E(50, 70, 16, 12)
+    eyes = [E(40, 79, 5.5, 5), E(60, 79, 5.5, 5)]
+
+    def toes(x, y, angles, length=6):
+        return U([tube([(x, y), (x + length * math.cos(a), y + length * math.sin(a))], [2.4, 2.2]) for a in angles]
+                 + [E(x + (length + 1) * math.cos(a), y + (length + 1) * math.sin(a), 2.6) for a in angles])
+
+    front = U(tube([(38, 62), (28, 64), (24, 74)], [4, 3.5, 3]), toes(24, 75, (1.2, 1.9, 2.6)))
+    hind = U(tube([(38, 36), (20, 40), (14, 28), (24, 16), (18, 8)], [6.5, 5, 4, 3.5, 3]),
+             toes(17, 7, (3.3, 4.0, 4.7), 7))
+    return finish(U(body, head, eyes, sym(U(front, hind))))
+
+
+@shape
+def snail():
+    """Snail crawling right, spiral shell, two eye stalks."""
+    # One turn of a spiral, so the silhouette shows the step where the outer whorl ends.
+    cx, cy, R = 42, 44, 27
+    pts = []
+    for i in range(121):
+        th = math.radians(70 - 360 * i / 120)
+        pts.append((cx + R * (1 - 0.3 * i / 120) * math.cos(th), cy + R * (1 - 0.3 * i / 120) * math.sin(th)))
+    shell = P(pts)
+    foot = tube([(6, 16), (30, 15), (60, 15), (78, 18), (86, 28), (88, 38)], [3, 6, 7, 7, 7, 6.5])
+    stalks = [tube([(88, 40), (93, 58)], [3, 2.8]), E(93.5, 59, 3.8), tube([(84, 40), (80, 55)], [3, 2.8]), E(79.5, 56, 3.8)]
+    return finish(U(shell, foot, stalks))
+
+
+@shape
+def seahorse():
+    """Seahorse upright facing right, snout, coronet, curled tail."""
+    spine = [(44, 84), (41, 76), (44, 66), (48, 54), (46, 41), (41, 31), (42, 21), (50, 14), (58, 16), (58, 24), (52, 25)]
+    body = tube(spine, [8, 7, 9, 11, 10, 7.5, 5.5, 4.5, 3.8, 3.2, 2.8])
+    belly = E(53, 50, 10, 15, 5)
+    head = E(48, 86, 9, 7.5, -15)
+    snout = U(tube([(54, 85), (68, 81)], [3.8, 3.2]), E(68, 81, 3.2, 4))
+    crown = T((43, 91), (41, 98), 4, 3)
+    fin = E(35, 54, 5, 8, -25)
+    return finish(U(body, belly, head, snout, crown, fin))
+
+
+@shape
+def whale():
+    """Whale with a blunt head, raised tail flukes and a water spout."""
+    body = tube([(88, 38), (70, 42), (48, 40), (28, 44), (16, 54), (12, 62)], [16, 18, 15, 9, 5, 4])
+    head = E(80, 38, 16, 15)
+    flukes = [tube([(12, 62), (2, 70), (0, 76)], [4, 3.5, 2.5]), tube([(12, 62), (16, 74), (22, 78)], [4, 3.5, 2.5])]
+    flipper = tube([(64, 28), (56, 18), (50, 16)], [5, 3.5, 2.8])
+    spout = [tube([(76, 54), (76, 66)], [3, 2.8]), tube([(76, 66), (70, 72), (64, 70)], [2.8, 2.8, 2.8]),
+             tube([(76, 66), (82, 72), (88, 70)], [2.8, 2.8, 2.8])]
+    mouth = P([(97, 32), (84, 30), (97, 28)])
+    return finish(U(body, head, flukes, flipper, spout).difference(mouth))
+
+
+@shape
+def dolphin():
+    """Dolphin leaping in an arc, beak, dorsal fin, flukes."""
+    spine = [(12, 24), (22, 40), (38, 56), (58, 62), (76, 55), (88, 43), (96, 34)]
+    body = tube(spine, [2.8, 5.5, 9.5, 11, 9.5, 5.5, 2.8])
+    flukes = [T((13, 26), (2, 30), 3.2, 2), T((13, 26), (12, 12), 3.2, 2)]
+    dorsal = P([(50, 70), (40, 84), (44, 78), (62, 70)]).buffer(1)
+    dorsal = U(dorsal, S([(48, 66), (44, 80), (41, 86), (50, 78), (60, 68)]))
+    flipper = tube([(70, 50), (66, 38), (62, 34)], [4, 3, 2.5])
+    return finish(U(body, flukes, dorsal, flipper))
+
+
+@shape
+def shark():
+    """Shark swimming right, tall dorsal fin, crescent tail."""
+    body = S([(99, 46), (88, 56), (62, 61), (36, 57), (20, 52), (12, 50), (20, 47), (36, 42), (62, 37), (86, 38)])
+    dorsal = S([(46, 58), (54, 72), (58, 84), (62, 78), (64, 68), (70, 58)], per_seg=10)
+    tail = [P([(18, 52), (2, 80), (8, 80), (26, 52)]), P([(18, 49), (6, 28), (26, 47)])]
+    pect = P([(66, 41), (54, 20), (60, 22), (76, 40)])
+    pelvic = P([(36, 44), (30, 36), (42, 43)]).buffer(0.8)
+    second = P([(26, 53), (24, 60), (32, 55)]).buffer(0.8)
+    return finish(U(body, dorsal, tail, pect, pelvic, second))
+
+
+@shape
+def crab():
+    """Crab seen from above, two big pincers, three legs a side."""
+    shell = E(50, 46, 25, 16)
+    arm = tube([(32, 54), (22, 62), (18, 72)], [4.5, 4, 4])
+    claw = E(18, 80, 8, 10, 15).difference(P([(14, 84), (17, 93), (26, 96), (20, 82)]))
+    legs = [
+        tube([(30, 46), (14, 50), (6, 40)], [3.2, 3, 2.7]),
+        tube([(30, 40), (14, 38), (8, 26)], [3.2, 3, 2.7]),
+        tube([(33, 35), (22, 26), (18, 14)], [3.2, 3, 2.7]),
+    ]
+    eyes = [tube([(44, 60), (42, 67)], [2.6, 2.6]), E(42, 68, 3.2)]
+    return finish(U(shell, sym(U(arm, claw, legs, eyes))))
+
+
+@shape
+def duck():
+    """Duck swimming right, flat bill, upturned tail."""
+    body = S([(6, 56), (12, 42), (26, 30), (52, 26), (74, 29), (84, 38), (78, 48), (56, 52), (32, 52), (16, 54)])
+    head = E(72, 66, 11, 10)
+    neck = C((70, 48), (71, 60), 8)
+    bill = E(86, 63, 9.5, 3.6, -8)
+    wing = E(44, 44, 22, 9, 8)
+    return finish(U(body, head, neck, bill, wing))
+
+
+@shape
+def penguin():
+    """Penguin standing, facing right, flipper out, beak."""
+    body = E(48, 46, 20, 34, -4)
+    head = E(52, 81, 13, 12)
+    beak = T((62, 81), (75, 77), 3.2, 1.6)
+    flipper = tube([(38, 62), (30, 46), (28, 34)], [6, 4.5, 3])
+    feet = E(56, 10, 13, 4)
+    tail = T((36, 18), (28, 10), 5, 2.5)
+    return finish(U(body, head, beak, flipper, feet, tail))
+
+
+@shape
+def squirrel():
+    """Squirrel sitting up, holding a nut, big bushy tail curled up behind."""
+    body = E(58, 36, 13, 19, -15)
+    haunch = E(54, 22, 14, 13)
+    head = E(70, 60, 9.5, 8.5, 10)
+    ear = T((66, 66), (64, 76), 3.2, 2.2)
+    paws = [tube([(66, 46), (73, 46)], [3.2, 3]), E(76, 46, 4.2, 4.6)]
+    foot = E(60, 8, 15, 4)
+    tail = tube([(44, 14), (30, 22), (22, 40), (26, 60), (34, 76), (32, 90), (20, 93)], [6, 10, 13, 13, 11, 9, 6])
+    return finish(U(body, haunch, head, ear, paws, foot, tail))
+
+
+@shape
+def fox():
+    """Fox standing, pointed ears and snout, long bushy tail."""
+    body = [E(46, 50, 22, 9.5), E(63, 51, 8.5, 10.5), E(28, 51, 9, 9)]
+    neck = tube([(62, 56), (71, 65)], [7.5, 6.5])
+    head = S([(68, 59), (69, 70), (75, 73), (85, 68), (95, 62), (84, 58), (74, 56)], per_seg=10)
+    ears = [P([(68, 68), (69, 84), (76, 72)]).buffer(0.8), P([(73, 71), (78, 84), (80, 69)]).buffer(0.8)]
+    legs = [
+        leg((63, 45), (64, 26), (65, 8), (4, 2.9, 2.8)),
+        leg((55, 45), (54, 26), (54, 8), (4, 2.9, 2.8)),
+        tube([(27, 46), (31, 32), (26, 21), (26, 8)], [5.5, 3.8, 3, 2.8]),
+        tube([(36, 46), (40, 32), (35, 21), (36, 8)], [5, 3.6, 3, 2.8]),
+    ]
+    paws = [E(x + 1.5, 6.5, 3.6, 2.4) for x in (65, 54, 26, 36)]
+    tail = tube([(22, 53), (13, 48), (6, 40), (2, 30)], [4, 7, 7.5, 3])
+    return finish(U(body, neck, head, ears, legs, paws, tail))
+
+
+@shape
+def deer():
+    """Stag standing, branched antlers, short upturned tail."""
+    body = [E(44, 52, 22, 10), E(62, 53, 9, 11), E(27, 53, 9.5, 9.5)]
+    neck = tube([(62, 57), (70, 74)], [7.5, 5.5])
+    head = tube([(71, 77), (84, 71)], [5.2, 3.2])
+    ear = T((67, 80), (60, 84), 2.8, 2)
+    beam = tube([(71, 81), (67, 92), (60, 100), (52, 104)], [2.9, 2.8, 2.8, 2.7])
+    tines = [tube([(68, 89), (75, 98)], [2.8, 2.7]), tube([(63, 97), (66, 106)], [2.8, 2.7]),
+             tube([(73, 80), (80, 84)], [2.8, 2.7])]
+    legs = [
+        leg((63, 46), (64, 26), (65, 4), (4.2, 2.8, 2.7)),
+        leg((55, 46), (54, 26), (54, 4), (4.2, 2.8, 2.7)),
+        tube([(25, 47), (30, 30), (24, 18), (25, 4)], [5.5, 3.5, 2.8, 2.7]),
+        tube([(35, 47), (39, 30), (34, 18), (35, 4)], [5, 3.4, 2.8, 2.7]),
+    ]
+    tail = E(19, 59, 3.2, 4.5, 30)
+    return finish(U(body, neck, head, ear, beam, tines, legs, tail))
+
+
+@shape
+def kangaroo():
+    """Kangaroo upright, long ears, small arms, big feet, thick tail."""
+    body = E(48, 50, 13, 21, -28)
+    haunch = E(42, 34, 15, 13)
+    neck = tube([(54, 64), (61, 78)], [7.5, 5.5])
+    head = E(63, 82, 7, 6)
+    snout = tube([(66, 80), (76, 77)], [4, 2.8])
+    ears = [T((60, 86), (57, 97), 3.2, 2.2), T((64, 87), (64, 97), 3, 2)]
+    arms = tube([(58, 62), (66, 56), (70, 52)], [3, 2.8, 2.7])
+    foot = tube([(40, 26), (46, 8), (64, 5)], [6, 4, 3])
+    tail = tube([(32, 30), (18, 16), (4, 8)], [7, 5, 3])
+    return finish(U(body, haunch, neck, head, snout, ears, arms, foot, tail))
+
+
+@shape
+def pig():
+    """Pig standing, snout, floppy ear, short legs, curly tail."""
+    body = E(46, 48, 30, 19)
+    head = E(78, 52, 12, 12)
+    snout = P([(86, 44), (96, 45), (96, 57), (86, 58)]).buffer(2.5)
+    ear = P([(70, 60), (77, 76), (84, 62)]).buffer(1)
+    legs = [C((x, 36), (x, 9), 5) for x in (24, 38, 60, 73)]
+    tail = tube([(17, 54), (10, 58), (8, 66), (13, 70), (16, 65)], [2.8, 2.8, 2.8, 2.8, 2.8])
+    return finish(U(body, head, snout, ear, legs, tail))
+
+
+@shape
+def sheep():
+    """Woolly sheep standing, dark head held forward, thin legs."""
+    core = E(44, 54, 27, 15)
+    wool = [E(44 + 27 * math.cos(a), 54 + 15 * math.sin(a), 6.5) for a in [i * math.pi / 8 for i in range(16)]]
+    neck = tube([(66, 60), (78, 66)], [8, 6])
+    head = tube([(80, 68), (92, 56)], [6.5, 4])
+    ear = E(76, 73, 5.5, 2.6, 25)
+    legs = [C((x, 44), (x, 6), 3) for x in (22, 33, 55, 65)]
+    tail = E(14, 58, 5, 6)
+    return finish(U(core, wool, neck, head, ear, legs, tail))
+
+
+@shape
+def mouse():
+    """Mouse facing right, round ear, pointed nose, long curved tail."""
+    body = U(E(44, 32, 25, 16), tube([(55, 32), (82, 28)], [14, 3]))
+    ear = E(62, 49, 7.5, 8.5)
+    feet = [E(60, 17, 5.5, 2.6), E(36, 17, 7, 3)]
+    tail = tube([(21, 30), (10, 25), (4, 36), (8, 50), (20, 58)], [3.2, 3, 2.9, 2.8, 2.7])
+    return finish(U(body, ear, feet, tail))
+
+
+@shape
+def eagle():
+    """Eagle soaring, seen from below: broad wings, fingered tips, fan tail."""
+    body = E(50, 50, 7.5, 18)
+    head = U(E(50, 70, 6, 7.5), T((50, 74), (50, 80), 3.5, 1.8))
+    wing = S([(54, 60), (66, 66), (80, 68), (88, 64), (88, 48), (80, 44), (68, 42), (56, 40)], per_seg=10)
+    fingers = []
+    for i in range(4):
+        a = math.radians(28 - 20 * i)
+        base = (84, 64 - 5 * i)
+        fingers.append(T(base, (base[0] + 14 * math.cos(a), base[1] + 14 * math.sin(a)), 3.6, 2.8))
+    tail = S([(45, 36), (40, 22), (38, 12), (50, 10), (62, 12), (60, 22), (55, 36)], per_seg=10)
+    return finish(U(body, head, sym(U(wing, fingers)), tail))
+
+
+@shape
+def parrot():
+    """Parrot perched on a branch, big head, hooked beak, long tail."""
+    body = E(48, 60, 15, 21, -18)
+    head = E(57, 82, 12, 11.5)
+    beak = U(tube([(66, 88), (74, 86), (77, 79), (73, 71)], [4.5, 4.5, 3.4, 2.4]), E(69, 81, 5, 6))
+    wing = E(43, 55, 10, 20, -18)
+    tail = tube([(40, 42), (34, 22), (30, 3)], [8, 5.5, 3.4])
+    branch = C((20, 40), (82, 40), 3.6)
+    feet = [E(52, 44, 4, 3), E(59, 44, 4, 3)]
+    return finish(U(body, head, beak, wing, tail, branch, feet))
+
+
+@shape
+def rooster():
+    """Rooster standing, comb, wattle, arched tail feathers."""
+    body = E(48, 50, 20, 15)
+    neck = tube([(60, 56), (66, 72)], [9, 7])
+    head = E(68, 76, 7, 6)
+    comb = [E(62, 83, 3.8, 4.5), E(67, 85, 3.8, 4.5), E(72, 83, 3.5, 4)]
+    beak = T((74, 77), (82, 74), 2.8, 1.6)
+    wattle = E(72, 69, 3, 4)
+    tail = [
+        tube([(32, 56), (24, 74), (14, 82), (6, 74)], [5, 5, 4, 3]),
+        tube([(32, 54), (18, 64), (8, 60), (5, 50)], [5, 4.5, 3.6, 3]),
+        tube([(32, 50), (20, 48), (12, 38)], [5, 4, 3]),
+    ]
+    legs = [tube([(44, 38), (42, 14)], [3.6, 2.8]), tube([(56, 38), (60, 14)], [3.6, 2.8])]
+    feet = [tube([(34, 11), (44, 11)], [2.8, 2.8]), tube([(58, 11), (68, 11)], [2.8, 2.8])]
+    return finish(U(body, neck, head, comb, beak, wattle, tail, legs, feet))
+
+
+# ---------------------------------------------------------------- plants and objects
+
+
+@shape
+def tree():
+    """Broad-leaved tree, round bumpy crown, trunk with root flare."""
+    trunk = P([(38, 0), (62, 0), (56, 8), (55, 40), (45, 40), (44, 8)])
+    branches = [tube([(50, 32), (38, 48)], [4, 3]), tube([(52, 36), (64, 50)], [4, 3])]
+    crown = [E(50, 62, 22), E(30, 55, 15), E(70, 55, 15), E(38, 78, 15), E(62, 78, 15), E(50, 88, 12), E(22, 68, 10),
+             E(78, 68, 10)]
+    return finish(U(trunk, branches, crown))
+
+
+@shape
+def maple_leaf():
+    """Maple leaf, five lobes with teeth, short stalk."""
+    half = [(0, 50), (9, 31), (17, 37), (26, 21), (39, 37), (47, 33), (60, 48), (73, 30), (80, 33), (95, 16),
+            (114, 27), (133, 14), (160, 9)]
+    pairs = half + [(-a, r) for a, r in reversed(half[1:])]
+    blade = polar((50, 50), pairs)
+    stalk = tube([(50, 44), (50, 30), (52, 20)], [2.8, 2.8, 2.8])
+    return finish(U(blade, stalk), open_=0.6)
+
+
+@shape
+def key():
+    """Old key: trefoil bow, shaft and toothed bit."""
+    bow = [E(22, 50, 12), E(14, 60, 9), E(14, 40, 9), E(6, 50, 8)]
+    shaft = P([(30, 46), (92, 46), (92, 54), (30, 54)])
+    collar = P([(34, 43), (38, 43), (38, 57), (34, 57)]).buffer(1)
+    bit = P([(74, 46), (74, 30), (78, 30), (78, 36), (82, 36), (82, 30), (90, 30), (90, 40), (92, 40), (92, 46)])
+    return finish(U(bow, shaft, collar, bit))
+
+
+@shape
+def teapot():
+    """Teapot with lid and knob, spout, open loop handle."""
+    body = E(50, 38, 28, 22).intersection(P([(0, 19), (100, 19), (100, 100), (0, 100)]))
+    base = P([(30, 14), (70, 14), (66, 21), (34, 21)]).buffer(1.5)
+    lid = E(50, 60, 15, 5)
+    knob = E(50, 68, 4.5, 4.5)
+    spout = tube([(74, 32), (84, 42), (92, 56), (97, 60)], [7, 4.5, 3.5, 3.5])
+    # The handle's lower end stops short of the body: a closed loop would be a hole, and outlines have none.
+    handle = tube([(26, 52), (14, 56), (6, 46), (8, 34), (15, 27)], [3.8, 3.8, 3.8, 3.8, 3.6])
+    return finish(U(body, base, lid, knob, spout, handle))
+
+
+@shape
+def anchor():
+    """Ship's anchor: ring, stock, shank, curved arms with flukes."""
+    shank = C((50, 14), (50, 84), 4.2)
+    ring = E(50, 91, 7)
+    stock = C((34, 80), (66, 80), 3.6)
+    arms = tube(arc_pts(50, 44, 32, 198, 342, 16), 4.2)
+    tip = arc_pts(50, 44, 32, 198, 198, 1)[0]
+    fluke = P([(tip[0] - 8, tip[1] - 2), (tip[0] + 1, tip[1] + 14), (tip[0] + 8, tip[1] - 4)]).buffer(1.2)
+    crown = E(50, 13, 6, 5)
+    return finish(U(shank, ring, stock, arms, sym(fluke), crown))
+
+
+@shape
+def guitar():
+    """Acoustic guitar, figure-of-eight body, neck and headstock, tilted."""
+    body = [E(50, 28, 22, 21), E(50, 58, 16.5, 16)]
+    neck = C((50, 70), (50, 104), 4)
+    head = P([(44, 102), (56, 102), (57, 118), (43, 118)]).buffer(1.5)
+    pegs = [C((41, y), (59, y), 2.4) for y in (108, 114)]
+    bridge = P([(40, 22), (60, 22), (60, 26), (40, 26)])
+    return finish(affinity.rotate(U(body, neck, head, pegs, bridge), -35, (50, 60)))
+
+
+@shape
+def boot():
+    """Cowboy boot, pointed toe, heel, V-cut top."""
+    shaft = P([(30, 100), (44, 94), (58, 100), (60, 46), (62, 30), (32, 30), (30, 46)])
+    foot = S([(32, 30), (32, 12), (50, 9), (70, 8), (88, 8), (97, 13), (86, 20), (70, 26), (60, 34)], per_seg=10)
+    sole = P([(48, 6), (96, 8), (98, 12), (50, 11)])
+    heel = P([(30, 0), (44, 0), (46, 14), (30, 14)])
+    return finish(U(shaft, foot, sole, heel))
+
+
+@shape
+def mushroom():
+    """Mushroom: domed cap with down-turned rim, stem with a bulb."""
+    cap = S([(5, 46), (10, 64), (28, 80), (50, 85), (72, 80), (90, 64), (95, 46), (88, 44), (70, 50), (50, 52), (30, 50), (12, 44)])
+    stem = S([(42, 52), (40, 30), (37, 14), (42, 4), (58, 4), (63, 14), (60, 30), (58, 52)])
+    return finish(U(cap, stem))
+
+
+@shape
+def cactus():
+    """Saguaro cactus with two raised arms."""
+    trunk = C((50, 6), (50, 88), 9)
+    left = tube([(44, 38), (30, 38), (24, 46), (24, 66)], [6.5, 6.5, 6.5, 6.5])
+    right = tube([(56, 52), (70, 52), (75, 60), (75, 76)], [6, 6, 6, 6])
+    ground = P([(34, 0), (66, 0), (62, 8), (38, 8)])
+    return finish(U(trunk, left, right, ground))
+
+
+@shape
+def bell():
+    """Bell with a top loop and the clapper showing below the rim."""
+    right = [(50, 86), (60, 84), (66, 76), (68, 60), (70, 40), (76, 26), (86, 18), (88, 14)]
+    left = [(100 - x, y) for x, y in reversed(right[1:])]
+    shell = Polygon(spline(right, per_seg=8) + [(12, 14)] + spline(left, per_seg=8)).buffer(0)
+    lip = C((12, 14), (88, 14), 2.5)
+    loop = E(50, 91, 6.5)
+    clapper = E(50, 8, 7.5)
+    return finish(U(shell, lip, loop, clapper))
+
+
+@shape
+def rocket():
+    """Rocket standing upright: pointed nose, body, three fins, nozzle."""
+    right = [(50, 100), (58, 90), (62, 72), (62, 30)]
+    nose = P(spline(right, per_seg=8) + [(38, 30)] + [(100 - x, y) for x, y in reversed(spline(right, per_seg=8)[:-1])])
+    fins = [P([(40, 40), (24, 18), (24, 6), (40, 22)]).buffer(1), P([(60, 40), (76, 18), (76, 6), (60, 22)]).buffer(1),
+            P([(48, 30), (52, 30), (52, 8), (48, 8)]).buffer(1)]
+    nozzle = P([(43, 24), (57, 24), (60, 12), (40, 12)])
+    return finish(U(nose, fins, nozzle))
+
+
+@shape
+def heart():
+    """Heart."""
+    pts = []
+    for i in range(200):
+        t = 2 * math.pi * i / 200
+        pts.append((16 * math.sin(t) ** 3, 13 * math.cos(t) - 5 * math.cos(2 * t) - 2 * math.cos(3 * t) - math.cos(4 * t)))
+    return finish(P(pts), close=0, open_=0)
