@@ -48,20 +48,20 @@ def camel():
 @shape
 def dog():
     """Dog standing, floppy ear, tail up."""
-    body = [E(45, 50, 24, 10.5), E(63, 50, 10, 11.5), E(27, 52, 10, 10)]
-    neck = tube([(63, 55), (73, 68)], [8.5, 7])
-    head = E(77, 72, 8.5, 7.5)
-    snout = tube([(80, 70), (92, 67)], [5, 4])
-    nose = E(93, 68.5, 2.6, 2.6)
-    ear = tube([(73, 78), (69, 71), (68, 64)], [4, 3.4, 3])
+    body = [E(45, 50, 24, 11), E(62, 50, 10.5, 12.5), E(27, 52, 10, 10)]
+    neck = tube([(62, 56), (71, 66)], [9, 7.5])
+    head = E(76, 70, 9, 8)
+    snout = tube([(80, 68), (92, 65)], [5.6, 4.6])
+    nose = E(93, 67, 2.8, 2.8)
+    ear = tube([(72, 77), (68, 69), (67, 61)], [4.5, 4, 3.5])
     legs = [
-        leg((64, 44), (65, 26), (66, 8), (4.5, 3.2, 3)),
-        leg((54, 44), (53, 26), (53, 8), (4.5, 3.2, 3)),
-        tube([(25, 47), (29, 32), (23, 21), (23, 8)], [6.5, 4.2, 3.2, 3]),
-        tube([(35, 47), (39, 32), (34, 21), (35, 8)], [6, 4, 3.2, 3]),
+        leg((64, 44), (65, 26), (66, 8), (4.8, 3.4, 3.2)),
+        leg((54, 44), (53, 26), (53, 8), (4.8, 3.4, 3.2)),
+        tube([(25, 47), (29, 32), (23, 21), (23, 8)], [6.5, 4.4, 3.4, 3.2]),
+        tube([(35, 47), (39, 32), (34, 21), (35, 8)], [6, 4.2, 3.4, 3.2]),
     ]
-    paws = [E(x + 2, 6.5, 4.3, 2.6) for x in (66, 53, 23, 35)]
-    tail = tube([(21, 56), (14, 64), (12, 75)], [3.2, 2.8, 2.6])
+    paws = [E(x + 2, 6.5, 4.5, 2.7) for x in (66, 53, 23, 35)]
+    tail = tube([(21, 56), (14, 64), (12, 75)], [3.2, 2.9, 2.7])
     return finish(U(body, neck, head, snout, nose, ear, legs, paws, tail))
 
 
@@ -78,17 +78,17 @@ def swan():
 
 @shape
 def lily():
-    """Lily flower on a stem with one leaf, recurved petals and two stamens."""
-    centre = tube([(50, 42), (50, 58), (50, 76), (51, 90)], [5, 8, 6.5, 1.5])
-    left = tube([(48, 44), (40, 58), (30, 70), (19, 74), (11, 69)], [3.5, 7.5, 7, 5, 2])
+    """Lily flower on a stem with one leaf, recurved petals and long stamens."""
+    centre = tube([(50, 42), (50, 58), (50, 74), (52, 86), (55, 88)], [5, 8, 6.5, 3, 1.5])
+    left = tube([(48, 44), (40, 58), (30, 70), (18, 74), (10, 70), (8, 63)], [3.5, 7.5, 7, 5, 3, 1.5])
     right = mirror_x(left)
-    back_l = tube([(49, 46), (44, 62), (38, 78), (34, 84)], [4, 6, 4, 1.5])
+    back_l = tube([(49, 46), (44, 62), (38, 78), (33, 84), (29, 82)], [4, 6, 4, 2.5, 1.2])
     back_r = mirror_x(back_l)
     stamens = [
-        tube([(50, 55), (42, 80), (39, 94)], [3, 2.8, 2.8]),
-        E(39, 96, 3.8, 3.8),
-        tube([(50, 55), (58, 80), (61, 94)], [3, 2.8, 2.8]),
-        E(61, 96, 3.8, 3.8),
+        tube([(50, 55), (40, 80), (34, 96)], [3, 2.8, 2.8]),
+        E(33.5, 97.5, 4.2),
+        tube([(50, 55), (60, 80), (66, 96)], [3, 2.8, 2.8]),
+        E(66.5, 97.5, 4.2),
     ]
     cup = P([(45, 38), (55, 38), (62, 56), (38, 56)])
     stem = tube([(50, 40), (51, 20), (48, 0)], [3, 3, 3])
@@ -166,8 +166,8 @@ def rabbit():
     head = E(65, 52, 12, 10, 15)
     ears = [tube([(60, 58), (56, 76), (50, 93)], [4.5, 5.2, 3.5]), tube([(66, 59), (68, 77), (66, 91)], [4, 4.7, 3])]
     tail = E(15, 33, 6.5, 6.5)
-    front = tube([(57, 24), (61, 6)], [4.5, 3.6])
-    foot = E(38, 5, 19, 4.5)
+    front = tube([(58, 24), (63, 6)], [4.5, 3.6])
+    foot = E(37, 5, 17, 4.5)
     return finish(U(body, haunch, chest, head, ears, tail, front, foot))
 
 
@@ -192,8 +192,8 @@ def butterfly():
     upper = S([(51, 56), (60, 74), (72, 90), (88, 95), (97, 86), (93, 70), (80, 58), (60, 52)])
     lower = S([(52, 48), (70, 48), (84, 40), (86, 26), (76, 14), (64, 14), (56, 26), (52, 38)])
     wings = sym(U(upper, lower))
-    body = E(50, 48, 4, 24)
-    head = E(50, 73, 4.8, 4.5)
+    body = E(50, 48, 5.5, 24)
+    head = E(50, 73, 5.5, 5)
     antenna = U(tube([(48, 76), (44, 86), (40, 94)], [2.6, 2.6, 2.6]), E(40, 95, 4, 4))
     return finish(U(wings, body, head, sym(antenna)))
 
@@ -253,17 +253,25 @@ def lizard():
 
 @shape
 def leaf():
-    """Leaf with a stalk, tilted."""
-    blade = tube([(50, 22), (46, 40), (47, 60), (54, 80), (64, 94)], [1.5, 15, 17, 11, 1.2], per_seg=20)
-    teeth = []
-    stem = tube([(50, 24), (50, 12), (46, 2)], [2.8, 2.8, 2.8])
-    return finish(affinity.rotate(U(blade, teeth, stem), -25, (50, 50)))
+    """Leaf with a serrated edge, pointed tip and a short stalk."""
+    side_r, side_l = [], []
+    n = 80
+    for i in range(n + 1):
+        t = i / n
+        mx, my = 50 + 6 * math.sin(math.pi * t) * 0.6, 22 + 74 * t  # gently curved midrib
+        w = 24 * math.sin(math.pi * t ** 0.75) ** 0.9
+        tooth = 1.6 * (1 - abs(((t * 11) % 1) - 0.5) * 2) * (0.2 < t < 0.95)
+        side_r.append((mx + w + tooth, my))
+        side_l.append((mx - w - tooth, my))
+    blade = P(side_r + side_l[::-1])
+    stalk = tube([(50, 24), (50, 12), (47, 2)], [2.9, 2.8, 2.8])
+    return finish(affinity.rotate(U(blade, stalk), -30, (50, 50)), open_=0.5)
 
 
 @shape
 def hand():
     """Open hand, fingers slightly spread, thumb out."""
-    palm = P([(32, 22), (66, 22), (70, 58), (30, 60)]).buffer(6)
+    palm = P([(37, 26), (61, 26), (70, 58), (30, 60)]).buffer(6)
     fingers = [
         C((37, 58), (30, 88), 5.2),
         C((48, 62), (47, 97), 5.4),
@@ -271,7 +279,7 @@ def hand():
         C((67, 54), (78, 78), 4.6),
     ]
     thumb = tube([(32, 34), (20, 46), (12, 58)], [8, 6, 5.4])
-    wrist = P([(36, 0), (62, 0), (64, 24), (34, 24)])
+    wrist = P([(34, 0), (64, 0), (67, 28), (31, 28)])
     return finish(U(palm, fingers, thumb, wrist))
 
 
@@ -280,15 +288,15 @@ def hand():
 
 @shape
 def elephant():
-    """Elephant standing, trunk hanging and curling, big ear, tusk."""
-    body = [E(42, 56, 27, 19), E(24, 58, 14, 16), E(58, 60, 14, 17)]
-    head = E(74, 68, 13, 14)
-    ear = S([(62, 80), (70, 76), (70, 56), (64, 40), (56, 46), (54, 66)])
-    trunk = tube([(82, 62), (88, 48), (88, 32), (90, 20), (95, 15), (98, 20)], [8, 6.5, 5.2, 4.4, 3.6, 3])
-    tusk = tube([(80, 52), (87, 46), (93, 47)], [3, 2.7, 2.4])
-    legs = [tube([(x, 46), (x, 6)], [7, 6]) for x in (15, 34, 56, 74)]
-    feet = [E(x, 6, 7, 3) for x in (15, 34, 56, 74)]
-    tail = U(tube([(12, 62), (6, 50), (6, 40)], [2.8, 2.6, 2.6]), E(6, 38, 3.2, 4))
+    """African elephant standing: big fan ear, tusk, trunk hanging and curling."""
+    body = [E(40, 52, 27, 18), E(23, 53, 14, 15), E(56, 56, 14, 17)]
+    head = E(72, 64, 13, 14)
+    ear = S([(58, 84), (68, 83), (73, 72), (71, 52), (64, 38), (56, 40), (52, 56), (52, 74)])
+    trunk = tube([(80, 60), (86, 46), (87, 30), (89, 18), (94, 13), (97, 18)], [8, 6.5, 5.2, 4.4, 3.6, 3])
+    tusk = tube([(78, 50), (86, 45), (92, 47)], [3.2, 2.8, 2.5])
+    legs = [tube([(x, 40), (x, 6)], [6.8, 6.2]) for x in (12, 28, 53, 69)]
+    feet = [E(x, 6, 7, 3) for x in (12, 28, 53, 69)]
+    tail = U(tube([(10, 56), (5, 46), (5, 37)], [2.8, 2.6, 2.6]), E(5, 35, 3.2, 4))
     return finish(U(body, head, ear, trunk, tusk, legs, feet, tail))
 
 
@@ -307,22 +315,21 @@ def giraffe():
         leg((45, 50), (45, 25), (46, 3), (5, 3, 2.8)),
         leg((54, 50), (56, 25), (56, 3), (5, 3, 2.8)),
     ]
-    tail = U(tube([(16, 55), (12, 44), (11, 34)], [2.6, 2.4, 2.4]), E(11, 32, 3, 4))
+    tail = U(tube([(16, 52), (10, 46), (8, 40)], [2.8, 2.7, 2.7]), E(8, 38, 3.2, 4))
     return finish(U(body, neck, mane, head, horns, ear, legs, tail))
 
 
 @shape
 def owl():
-    """Owl perched on a branch, ear tufts, wing tips crossing below."""
-    body = S([(50, 84), (72, 80), (73, 60), (68, 36), (58, 18), (50, 16), (42, 18), (32, 36), (27, 60), (28, 80)])
-    tufts = [tube([(34, 80), (29, 87), (26, 92)], [5.5, 4, 2.8]), tube([(66, 80), (71, 87), (74, 92)], [5.5, 4, 2.8])]
-    brow = bulge((30, 84), (70, 84), -4)
-    head = P([(28, 78)] + brow + [(72, 78)])
-    wings = [tube([(28, 60), (30, 36), (40, 14), (46, 8)], [5, 6, 4.5, 2.6]),
-             tube([(72, 60), (70, 36), (60, 14), (54, 8)], [5, 6, 4.5, 2.6])]
-    branch = C((6, 20), (94, 20), 4)
+    """Owl perched on a branch, ear tufts, wing tips and tail below the branch."""
+    body = S([(50, 74), (70, 72), (76, 56), (74, 36), (64, 20), (50, 16), (36, 20), (26, 36), (24, 56), (30, 72)])
+    head = P([(28, 60), (27, 80)] + bulge((30, 86), (70, 86), -6) + [(73, 80), (72, 60)]).buffer(2)
+    tufts = [tube([(33, 82), (28, 90), (22, 96)], [5.5, 4, 2.8]), tube([(67, 82), (72, 90), (78, 96)], [5.5, 4, 2.8])]
+    wings = [tube([(26, 56), (28, 34), (38, 14), (44, 6)], [5, 6, 4.5, 2.6]),
+             tube([(74, 56), (72, 34), (62, 14), (56, 6)], [5, 6, 4.5, 2.6])]
+    branch = C((4, 20), (96, 20), 4)
     talons = [E(42, 23, 5, 3.5), E(58, 23, 5, 3.5)]
-    return finish(U(body, tufts, head, wings, branch, talons))
+    return finish(U(body, head, tufts, wings, branch, talons))
 
 
 @shape
@@ -414,9 +421,9 @@ def crab():
     arm = tube([(32, 54), (22, 62), (18, 72)], [4.5, 4, 4])
     claw = E(18, 80, 8, 10, 15).difference(P([(14, 84), (17, 93), (26, 96), (20, 82)]))
     legs = [
-        tube([(30, 46), (14, 50), (6, 40)], [3.2, 3, 2.7]),
-        tube([(30, 40), (14, 38), (8, 26)], [3.2, 3, 2.7]),
-        tube([(33, 35), (22, 26), (18, 14)], [3.2, 3, 2.7]),
+        tube([(30, 48), (14, 56), (5, 48)], [3.2, 3, 2.7]),
+        tube([(29, 42), (12, 38), (6, 26)], [3.2, 3, 2.7]),
+        tube([(33, 36), (24, 24), (20, 11)], [3.2, 3, 2.7]),
     ]
     eyes = [tube([(44, 60), (42, 67)], [2.6, 2.6]), E(42, 68, 3.2)]
     return finish(U(shell, sym(U(arm, claw, legs, eyes))))
@@ -513,13 +520,13 @@ def kangaroo():
 
 @shape
 def pig():
-    """Pig standing, snout, floppy ear, short legs, curly tail."""
-    body = E(46, 48, 30, 19)
-    head = E(78, 52, 12, 12)
-    snout = P([(86, 44), (96, 45), (96, 57), (86, 58)]).buffer(2.5)
-    ear = P([(70, 60), (77, 76), (84, 62)]).buffer(1)
-    legs = [C((x, 36), (x, 9), 5) for x in (24, 38, 60, 73)]
-    tail = tube([(17, 54), (10, 58), (8, 66), (13, 70), (16, 65)], [2.8, 2.8, 2.8, 2.8, 2.8])
+    """Pig standing, round body, snout, floppy ear, short legs, curly tail."""
+    body = E(46, 48, 31, 21)
+    head = E(78, 50, 13, 13)
+    snout = P([(86, 41), (97, 42), (97, 54), (86, 55)]).buffer(2.5)
+    ear = P([(68, 60), (78, 67), (91, 60)]).buffer(1.5)
+    legs = [C((x, 34), (x, 15), 5.2) for x in (22, 36, 58, 72)]
+    tail = tube([(16, 54), (9, 58), (7, 66), (12, 70), (15, 65)], [2.8, 2.8, 2.8, 2.8, 2.8])
     return finish(U(body, head, snout, ear, legs, tail))
 
 
@@ -551,12 +558,12 @@ def eagle():
     """Eagle soaring, seen from below: broad wings, fingered tips, fan tail."""
     body = E(50, 50, 7.5, 18)
     head = U(E(50, 70, 6, 7.5), T((50, 74), (50, 80), 3.5, 1.8))
-    wing = S([(54, 60), (66, 66), (80, 68), (88, 64), (88, 48), (80, 44), (68, 42), (56, 40)], per_seg=10)
+    wing = S([(54, 62), (68, 68), (82, 70), (90, 66), (90, 46), (78, 42), (66, 39), (55, 38)], per_seg=10)
     fingers = []
     for i in range(4):
-        a = math.radians(28 - 20 * i)
-        base = (84, 64 - 5 * i)
-        fingers.append(T(base, (base[0] + 14 * math.cos(a), base[1] + 14 * math.sin(a)), 3.6, 2.8))
+        a = math.radians(30 - 17 * i)
+        base = (87, 64 - 5 * i)
+        fingers.append(T(base, (base[0] + 14 * math.cos(a), base[1] + 14 * math.sin(a)), 3.6, 2.7))
     tail = S([(45, 36), (40, 22), (38, 12), (50, 10), (62, 12), (60, 22), (55, 36)], per_seg=10)
     return finish(U(body, head, sym(U(wing, fingers)), tail))
 
@@ -566,7 +573,7 @@ def parrot():
     """Parrot perched on a branch, big head, hooked beak, long tail."""
     body = E(48, 60, 15, 21, -18)
     head = E(57, 82, 12, 11.5)
-    beak = U(tube([(66, 88), (74, 86), (77, 79), (73, 71)], [4.5, 4.5, 3.4, 2.4]), E(69, 81, 5, 6))
+    beak = U(tube([(64, 88), (72, 88), (77, 82), (76, 74), (72, 70)], [5, 5, 4.2, 3.2, 2.4]), E(69, 81, 6, 6.5), E(66, 76, 5, 4))
     wing = E(43, 55, 10, 20, -18)
     tail = tube([(40, 42), (34, 22), (30, 3)], [8, 5.5, 3.4])
     branch = C((20, 40), (82, 40), 3.6)
@@ -666,12 +673,12 @@ def guitar():
 
 @shape
 def boot():
-    """Cowboy boot, pointed toe, heel, V-cut top."""
-    shaft = P([(30, 100), (44, 94), (58, 100), (60, 46), (62, 30), (32, 30), (30, 46)])
-    foot = S([(32, 30), (32, 12), (50, 9), (70, 8), (88, 8), (97, 13), (86, 20), (70, 26), (60, 34)], per_seg=10)
-    sole = P([(48, 6), (96, 8), (98, 12), (50, 11)])
-    heel = P([(30, 0), (44, 0), (46, 14), (30, 14)])
-    return finish(U(shaft, foot, sole, heel))
+    """Cowboy boot: notched top, pointed toe, underslung heel."""
+    sole = [(31, 0), (45, 0), (46, 9), (52, 6), (95, 6)]
+    front = spline([(99, 10), (90, 16), (76, 23), (64, 32), (60, 48), (59, 72), (60, 100)], per_seg=8)
+    top = [(53, 100), (44, 91), (35, 100)]
+    back = spline([(27, 100), (25, 70), (27, 40), (29, 16), (30, 6)], per_seg=8)
+    return finish(P(sole + front + top + back))
 
 
 @shape
