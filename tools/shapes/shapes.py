@@ -600,6 +600,47 @@ def rooster():
     return finish(U(body, neck, head, comb, beak, wattle, tail, legs, feet))
 
 
+@shape
+def dinosaur():
+    """Long-necked sauropod dinosaur walking right, long tail."""
+    body = [E(45, 44, 24, 15), E(58, 48, 12, 13)]
+    neck = tube([(62, 50), (74, 64), (82, 80), (86, 89)], [9, 6.5, 5, 4.6])
+    head = E(90, 90, 6.5, 4.2, -10)
+    tail = tube([(25, 46), (12, 38), (4, 28), (1, 18)], [9, 6, 4, 2.8])
+    legs = [C((x, 36), (x, 6), 5.5) for x in (25, 40, 54, 69)]
+    feet = [E(x + 1, 5, 6.3, 2.6) for x in (25, 40, 54, 69)]
+    return finish(U(body, neck, head, tail, legs, feet))
+
+
+@shape
+def bear():
+    """Bear walking right, shoulder hump, head held low, round ear, thick legs."""
+    body = [E(46, 50, 30, 17), E(60, 60, 15, 13), E(24, 54, 13, 13)]
+    neck = tube([(70, 58), (82, 52)], [10, 8.5])
+    head = E(84, 52, 10, 8.5)
+    snout = tube([(88, 50), (99, 46)], [5.5, 3.8])
+    ear = E(80, 62, 3.8)
+    legs = [tube([(24, 46), (18, 28), (13, 13)], [9, 7, 6]), tube([(34, 42), (38, 28), (41, 13)], [7, 6, 5.5]),
+            tube([(64, 46), (70, 29), (74, 13)], [8.5, 6.8, 6]), tube([(56, 42), (54, 28), (51, 13)], [7, 6, 5.5])]
+    paws = [E(x + 2, 12, 7, 3) for x in (13, 41, 74, 51)]
+    tail = E(11, 58, 4, 3.5)
+    return finish(U(body, neck, head, snout, ear, legs, paws, tail))
+
+
+@shape
+def octopus():
+    """Octopus: round mantle and six curling arms spread below."""
+    mantle = E(50, 70, 20, 24)
+    skirt = E(50, 48, 22, 10)
+    arms = []
+    for side in (1, -1):
+        for k, (dx, dy, curl) in enumerate(((6, -40, 6), (20, -34, 8), (34, -20, 8))):
+            x0 = 50 + side * (4 + 7 * k)
+            pts = [(x0, 48), (50 + side * (dx * 0.7 + 6), 48 + dy * 0.55), (50 + side * (dx + 8), 48 + dy),
+                   (50 + side * (dx + 8 + curl), 48 + dy + curl * 0.6)]
+            arms.append(tube(pts, [6, 4.6, 3.4, 2.8]))
+    return finish(U(mantle, skirt, arms))
+
 # ---------------------------------------------------------------- plants and objects
 
 
@@ -729,4 +770,50 @@ def heart():
     for i in range(200):
         t = 2 * math.pi * i / 200
         pts.append((16 * math.sin(t) ** 3, 13 * math.cos(t) - 5 * math.cos(2 * t) - 2 * math.cos(3 * t) - math.cos(4 * t)))
-    return finish(P(pts), close=0, open_=0)
+    # A light closing and opening rounds the two cusps so neither reads as a sub-millimetre slit or spike.
+    return finish(P(pts), close=0.4, open_=0.3)
+
+
+
+@shape
+def moon():
+    """Crescent moon with rounded horns."""
+    crescent = E(50, 50, 42).difference(E(68, 58, 36))
+    return finish(crescent, open_=3)
+
+
+@shape
+def airplane():
+    """Airliner seen from above: fuselage, swept wings, tailplane."""
+    fuselage = C((50, 8), (50, 92), 5.5)
+    wing = P([(48, 62), (6, 40), (4, 34), (48, 46)]).buffer(1.2)
+    engine = C((28, 47), (28, 38), 3.2)
+    tailplane = P([(48, 22), (32, 10), (32, 6), (48, 12)]).buffer(1.2)
+    return finish(U(fuselage, sym(U(wing, engine, tailplane))))
+
+
+@shape
+def sailboat():
+    """Sailboat: hull, mast, mainsail, jib and a pennant."""
+    hull = P([(6, 26), (94, 26), (80, 10), (20, 10)]).buffer(1)
+    mast = C((50, 24), (50, 96), 2.8)
+    main = P([(52, 30), (52, 92), (86, 32)]).buffer(1)
+    jib = P([(48, 32), (48, 84), (18, 34)]).buffer(1)
+    pennant = P([(50, 90), (62, 94), (50, 98)]).buffer(0.8)
+    return finish(U(hull, mast, main, jib, pennant))
+
+
+@shape
+def apple():
+    """Apple with a stalk and a leaf."""
+    body = U(E(38, 44, 25, 29), E(62, 44, 25, 29)).difference(E(50, 76, 7, 6)).difference(E(50, 13, 5, 4))
+    stalk = tube([(50, 68), (51, 80), (55, 88)], [2.8, 2.8, 2.8])
+    leaf = tube([(53, 80), (62, 86), (72, 88)], [2, 4.5, 1.2])
+    return finish(U(body, stalk, leaf))
+
+
+@shape
+def star():
+    """Five-pointed star with slightly rounded points."""
+    pairs = [(36 * i, 48 if i % 2 == 0 else 21) for i in range(10)]
+    return finish(polar((50, 50), pairs).buffer(-1.5).buffer(1.5))
