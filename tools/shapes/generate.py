@@ -139,6 +139,7 @@ Maintainer's tools, not run by CI (they need Python 3 with `pip install shapely 
 python3 tools/shapes/generate.py          # redraw every shape, this README's list and contact-sheet.png
 python3 tools/shapes/generate.py cat dog  # redraw only these
 python3 tools/shapes/check.py             # validate the files on disk; exit 1 and name the rule on failure
+python3 tools/shapes/preview.py /tmp/p.png cat dog  # large preview of a few shapes, for redrawing
 ```
 
 `check.py` verifies the format above: exact keys, name, point count, rounding, finiteness, no repeated points or
