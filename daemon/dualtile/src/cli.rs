@@ -21,6 +21,10 @@ pub enum Command {
     /// List, show and check printer, cutter and material profiles.
     #[command(subcommand)]
     Profiles(ProfilesCommand),
+    /// Compute a dihedral tiling: PRIMARY as the solid tiles, SECONDARY as the hollow ones.
+    Tile(crate::commands::tile::TileArgs),
+    /// Rank library shapes as the best hollow partner for PRIMARY and tile the best few.
+    Suggest(crate::commands::tile::SuggestArgs),
 }
 
 #[derive(Debug, Subcommand)]

@@ -20,7 +20,7 @@ fn main() {
         let dt = t.elapsed();
         let tiling = Tiling::from_candidate(&result[0], &s1.name, &s2.name, opts.morph.lambda);
         println!(
-            "pair {}/{}: {:.3} s, rule {}, E {:.4}, phi solid {:.3}, hollow {:.3}, w {}",
+            "pair {}/{}: {:.3} s, rule {}, E {:.4}, phi solid {:.3}, hollow {:.3}, w {:?}",
             s1.name,
             s2.name,
             dt.as_secs_f64(),
@@ -28,7 +28,7 @@ fn main() {
             tiling.energy,
             tiling.fidelity.solid,
             tiling.fidelity.hollow,
-            tiling.arc_weight
+            tiling.arc_weights
         );
         if let Some(out) = args.get(2) {
             tiling.write(&PathBuf::from(out)).expect("write");

@@ -30,11 +30,24 @@ pub struct MorphOptions {
     pub weights: Vec<f64>,
     /// Samples per contour for TAR matching (default 64).
     pub match_points: usize,
+    /// Coordinate-descent sweeps over per-arc weights after the best common
+    /// weight is found (default 0: measured on the shipped pairs, sweeps never
+    /// beat the best common weight and cost four times the evaluations).
+    pub arc_sweeps: usize,
+    /// Blend arcs intrinsically (edge lengths and directions) rather than by
+    /// point positions (default true).
+    pub intrinsic: bool,
 }
 
 impl Default for MorphOptions {
     fn default() -> Self {
-        Self { lambda: 0.5, weights: vec![0.25, 0.4, 0.55, 0.7, 0.85, 1.0], match_points: 64 }
+        Self {
+            lambda: 0.5,
+            weights: vec![0.25, 0.4, 0.55, 0.7, 0.85, 1.0],
+            match_points: 64,
+            arc_sweeps: 0,
+            intrinsic: true,
+        }
     }
 }
 
@@ -66,7 +79,8 @@ pub struct Coupled {
     pub hollow: Deformation,
     /// E of Eq. 1.
     pub energy: f64,
-    pub weight: f64,
+    /// Weight of S1 in each of the four arcs (1 = S1's arc unchanged).
+    pub weights: [f64; 4],
     /// S2 as aligned to T2 (for previews).
     pub s2_aligned: Polygon,
 }
@@ -110,6 +124,69 @@ impl Correspondence {
         let next = if i + 1 < n { self.mean[i + 1] } else { self.mean[0] + n as f64 };
         (self.mean[i] * (1.0 - t) + next * t) / n as f64
     }
+}
+
+/// The similarity taking `from` to (0, 0) and `to` to (1, 0).
+fn chord_frame(from: Point, to: Point) -> Option<DAffine2> {
+    let d = to - from;
+    let len2 = d.length_squared();
+    if len2 <= f64::MIN_POSITIVE {
+        return None;
+    }
+    // Complex division by d: rotate by −arg(d), scale by 1/|d|.
+    let linear = glam::DMat2::from_cols(Point::new(d.x, -d.y) / len2, Point::new(d.y, d.x) / len2);
+    Some(DAffine2::from_mat2_translation(linear, -(linear * from)))
+}
+
+/// Intrinsic blend (Sederberg et al. 1993) of two open arcs with the same
+/// number of points: both are brought onto the unit chord by similarities,
+/// their edge lengths and unwrapped edge directions interpolated, and the
+/// result mapped by a similarity onto the chord `v0 → v1`. Each source arc's
+/// own shape survives intact at w = 0 or 1 (only scaled and turned), where a
+/// positional blend shears it to meet the pinned ends.
+pub fn intrinsic_blend(a: &[Point], b: &[Point], w: f64, v0: Point, v1: Point) -> Vec<Point> {
+    let m = a.len().min(b.len());
+    let (Some(fa), Some(fb)) = (chord_frame(a[0], a[m - 1]), chord_frame(b[0], b[m - 1])) else {
+        return pin(&a[..m], v0, v1);
+    };
+    let polar = |pts: &[Point], f: DAffine2| -> Vec<(f64, f64)> {
+        let local: Vec<Point> = pts.iter().map(|p| f.transform_point2(*p)).collect();
+        let mut out: Vec<(f64, f64)> = Vec::with_capacity(m - 1);
+        for e in local.windows(2).map(|w| w[1] - w[0]) {
+            let mut angle = e.y.atan2(e.x);
+            if let Some(&(prev, _)) = out.last() {
+                angle = prev + (angle - prev + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                    - std::f64::consts::PI;
+            }
+            out.push((angle, e.length()));
+        }
+        out
+    };
+    let (pa, mut pb) = (polar(&a[..m], fa), polar(&b[..m], fb));
+    // Start b's unwrapping on the branch nearest a's, so blends turn the short way.
+    if let (Some(&(a0, _)), Some(&(b0, _))) = (pa.first(), pb.first()) {
+        let shift =
+            ((a0 - b0 + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI) - (a0 - b0);
+        for e in &mut pb {
+            e.0 -= shift;
+        }
+    }
+    let mut pts = Vec::with_capacity(m);
+    let mut p = Point::ZERO;
+    pts.push(p);
+    for ((ta, la), (tb, lb)) in pa.iter().zip(&pb) {
+        let (t, l) = (w * ta + (1.0 - w) * tb, w * la + (1.0 - w) * lb);
+        p += Point::new(t.cos(), t.sin()) * l;
+        pts.push(p);
+    }
+    let (Some(back), Some(target)) = (chord_frame(pts[0], pts[m - 1]), chord_frame(v0, v1)) else {
+        return pin(&a[..m], v0, v1);
+    };
+    let map = target.inverse() * back;
+    let mut out: Vec<Point> = pts.iter().map(|q| map.transform_point2(*q)).collect();
+    out[0] = v0;
+    out[m - 1] = v1;
+    out
 }
 
 /// Eq. 3: (Area(T ∪ S) − Area(T ∩ S)) / Area(T ∪ S).
@@ -183,17 +260,20 @@ pub fn morph(
         }
         (back, along_all, aligned)
     };
-    let blend = |b: &[Vec<Point>; 4], w: f64| -> [Vec<Point>; 4] {
+    let blend = |b: &[Vec<Point>; 4], w: [f64; 4]| -> [Vec<Point>; 4] {
         std::array::from_fn(|k| {
             let (a, v0, v1) = (&s1_arcs[k], layout.vertices[k], layout.vertices[(k + 1) % 4]);
-            let b = pin(&b[k], v0, v1);
-            let mixed: Vec<Point> = a.iter().zip(&b).map(|(pa, pb)| *pa * w + *pb * (1.0 - w)).collect();
-            pin(&mixed, v0, v1)
+            if options.intrinsic {
+                intrinsic_blend(a, &b[k], w[k], v0, v1)
+            } else {
+                let b = pin(&b[k], v0, v1);
+                let mixed: Vec<Point> = a.iter().zip(&b).map(|(pa, pb)| *pa * w[k] + *pb * (1.0 - w[k])).collect();
+                pin(&mixed, v0, v1)
+            }
         })
     };
 
-    let mut best: Option<Coupled> = None;
-    for &w in &options.weights {
+    let evaluate = |w: [f64; 4]| -> Option<Coupled> {
         let mut alignment = corr.alignment;
         let mut result = None;
         for _refit in 0..2 {
@@ -205,7 +285,7 @@ pub fn morph(
             alignment = fit * alignment;
             result = Some((arcs, t1, t2));
         }
-        let Some((arcs, t1, t2)) = result else { continue };
+        let (arcs, t1, t2) = result?;
         let s1_fit = similarity_fit(&s1_points, t1.points());
         let (_, along, s2_aligned) = s2_arcs(alignment);
         let s2_fit = similarity_fit(&along, t2.points());
@@ -213,8 +293,38 @@ pub fn morph(
         let solid = deformation(&t1, &s1.outline.transformed(s1_fit), &Tar::of(&t1, n), &tar_s1);
         let hollow = deformation(&t2, &s2_aligned, &Tar::of(&t2, n), &tar_s2);
         let energy = options.lambda * solid.f() + (1.0 - options.lambda) * hollow.f();
-        if best.as_ref().is_none_or(|b| energy < b.energy) {
-            best = Some(Coupled { arcs, t1, t2, solid, hollow, energy, weight: w, s2_aligned });
+        Some(Coupled { arcs, t1, t2, solid, hollow, energy, weights: w, s2_aligned })
+    };
+
+    let better = |c: &Option<Coupled>, best: &Option<Coupled>| match (c, best) {
+        (Some(c), Some(b)) => c.energy < b.energy,
+        (Some(_), None) => true,
+        _ => false,
+    };
+    let mut best: Option<Coupled> = None;
+    for &w in &options.weights {
+        let c = evaluate([w; 4]);
+        if better(&c, &best) {
+            best = c;
+        }
+    }
+    // Each arc is a different part of both shapes (the camel's legs may be
+    // the dog's back): let each arc find its own compromise.
+    for _sweep in 0..options.arc_sweeps {
+        let Some(start) = best.as_ref().map(|b| b.weights) else { break };
+        for k in 0..4 {
+            for &v in &options.weights {
+                let current = best.as_ref().map_or(start, |b| b.weights);
+                if v == current[k] {
+                    continue;
+                }
+                let mut w = current;
+                w[k] = v;
+                let c = evaluate(w);
+                if better(&c, &best) {
+                    best = c;
+                }
+            }
         }
     }
     best

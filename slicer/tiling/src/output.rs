@@ -53,8 +53,8 @@ pub struct Tiling {
     pub match_cost: f64,
     /// TAR dissimilarity of each tile to its source.
     pub tar: Fidelity,
-    /// Weight of S1 in the coupled arcs (1 = the solid is S1 unchanged).
-    pub arc_weight: f64,
+    /// Weight of S1 in each coupled arc (1 = that arc is S1's, unchanged).
+    pub arc_weights: [f64; 4],
 }
 
 fn xy(p: Point) -> [f64; 2] {
@@ -82,7 +82,7 @@ impl Tiling {
             quad: layout.vertices.map(xy),
             match_cost: c.match_cost,
             tar: Fidelity { solid: c.coupled.solid.tar, hollow: c.coupled.hollow.tar },
-            arc_weight: c.coupled.weight,
+            arc_weights: c.coupled.weights,
         }
     }
 

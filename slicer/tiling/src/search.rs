@@ -17,9 +17,9 @@ use crate::tar::{DswOptions, Tar, dsw};
 pub struct SearchOptions {
     /// Rules tried (default all four).
     pub rules: Vec<Rule>,
-    /// Candidate tiling vertices on S1 (default 16: 1820 four-point choices).
+    /// Candidate tiling vertices on S1 (default 20: 4845 four-point choices).
     pub candidates: usize,
-    /// Schemes per rule kept after TAR matching for the full morph (default 6).
+    /// Schemes per rule kept after TAR matching for the full morph (default 4).
     pub shortlist_per_rule: usize,
     /// A rotation scheme's four points may be this far (share of S1's bounding
     /// box diagonal) from a parallelogram; they are then moved onto the
@@ -32,6 +32,9 @@ pub struct SearchOptions {
     /// Isoperimetric-quotient fast reject in `suggest`: schemes whose hollow's
     /// quotient differs from S2's by more than this are not matched (default 0.2).
     pub iq_reject: f64,
+    /// Also try every choice with its vertices pushed outwards by this share of
+    /// S1's bounding-box diagonal (0 = never; default 0.03).
+    pub spike: f64,
     /// Morph options (λ, weights, sample counts).
     pub morph: MorphOptions,
 }
@@ -40,12 +43,13 @@ impl Default for SearchOptions {
     fn default() -> Self {
         Self {
             rules: Rule::ALL.to_vec(),
-            candidates: 16,
-            shortlist_per_rule: 6,
+            candidates: 20,
+            shortlist_per_rule: 4,
             parallelogram_tolerance: 0.06,
             min_arc_share: 0.06,
             max_area_ratio: 4.0,
             iq_reject: 0.2,
+            spike: 0.03,
             morph: MorphOptions::default(),
         }
     }
@@ -79,6 +83,39 @@ impl SearchOptions {
         }
         Ok(())
     }
+}
+
+/// The four vertices moved `spike` mm outwards along the contour's normal,
+/// the arcs bent over `window` samples to follow. A smooth point is a
+/// 180° corner, and two copies meeting there overlap unless their tangents
+/// are exactly parallel; a slight spike gives them room to meet.
+fn spiked(outline: &Polygon, idx: [usize; 4], spike: f64, window: usize) -> ([Point; 4], [Vec<Point>; 4]) {
+    let pts = outline.points();
+    let n = pts.len();
+    let raw = split_arcs(outline, idx);
+    if spike <= 0.0 {
+        return (idx.map(|i| pts[i]), raw);
+    }
+    let offset = |i: usize| {
+        let t = pts[(i + 1) % n] - pts[(i + n - 1) % n];
+        // Outward normal of a counter-clockwise ring.
+        Point::new(t.y, -t.x).normalize_or_zero() * spike
+    };
+    let d = idx.map(offset);
+    let arcs = std::array::from_fn(|k| {
+        let arc = &raw[k];
+        let m = arc.len();
+        let w = window.min(m / 2).max(1) as f64;
+        arc.iter()
+            .enumerate()
+            .map(|(j, p)| {
+                let from_start = (1.0 - j as f64 / w).max(0.0);
+                let from_end = (1.0 - (m - 1 - j) as f64 / w).max(0.0);
+                *p + d[k] * from_start + d[(k + 1) % 4] * from_end
+            })
+            .collect()
+    });
+    (std::array::from_fn(|k| pts[idx[k]] + d[k]), arcs)
 }
 
 /// A valid placement of S1: four vertex indices and a rule.
@@ -118,24 +155,32 @@ pub fn schemes(s1: &Shape, options: &SearchOptions) -> Vec<Scheme> {
             }
         }
     }
-    let jobs: Vec<([usize; 4], Rule)> =
-        quads.iter().flat_map(|q| options.rules.iter().map(move |r| (*q, *r))).collect();
+    let spikes: Vec<f64> = std::iter::once(0.0).chain((options.spike > 0.0).then_some(options.spike * diag)).collect();
+    let mut jobs: Vec<([usize; 4], Rule, f64)> = Vec::with_capacity(quads.len() * options.rules.len() * spikes.len());
+    for q in &quads {
+        for r in &options.rules {
+            for d in &spikes {
+                jobs.push((*q, *r, *d));
+            }
+        }
+    }
+    // Most choices fail; find them on a coarse ring (every fourth sample
+    // plus the candidates themselves), then confirm survivors at full resolution.
+    let mut coarse_idx: Vec<usize> = (0..n).step_by(COARSE_STRIDE).chain(cand.iter().copied()).collect();
+    coarse_idx.sort_unstable();
+    coarse_idx.dedup();
+    let coarse = Polygon::from_points_unchecked(coarse_idx.iter().map(|&i| outline.points()[i]).collect());
+    let to_coarse = |i: usize| coarse_idx.binary_search(&i).expect("candidates are in the coarse ring");
+    let coarse_window = (min_gap / 2).div_ceil(COARSE_STRIDE);
     let match_n = options.morph.match_points;
     jobs.par_iter()
-        .filter_map(|&(idx, rule)| {
-            let raw = split_arcs(outline, idx);
-            let v = idx.map(|i| outline.points()[i]);
-            let (vertices, arcs) = if rule == Rule::Rotation {
-                let p = nearest_parallelogram(v);
-                if (0..4).any(|q| p[q].distance(v[q]) > options.parallelogram_tolerance * diag) {
-                    return None;
-                }
-                (p, pin_arcs(&raw, p))
-            } else {
-                (v, raw)
-            };
-            let layout = Layout::new(rule, vertices)?;
-            let (_, hollow) = layout.couple(&arcs).ok()?;
+        .filter(|&&(idx, rule, spike)| {
+            build(&coarse, idx.map(to_coarse), rule, spike, coarse_window, options.parallelogram_tolerance * diag)
+                .is_some()
+        })
+        .filter_map(|&(idx, rule, spike)| {
+            let (layout, arcs, hollow) =
+                build(outline, idx, rule, spike, min_gap / 2, options.parallelogram_tolerance * diag)?;
             let ratio = hollow.area() / s1.area();
             if ratio > options.max_area_ratio || ratio < 1.0 / options.max_area_ratio {
                 return None;
@@ -145,6 +190,32 @@ pub fn schemes(s1: &Shape, options: &SearchOptions) -> Vec<Scheme> {
             Some(Scheme { rule, indices: idx, layout, arcs, hollow, tar, iq })
         })
         .collect()
+}
+
+/// Stride of the coarse ring the enumeration pre-checks on.
+const COARSE_STRIDE: usize = 4;
+
+fn build(
+    outline: &Polygon,
+    idx: [usize; 4],
+    rule: Rule,
+    spike: f64,
+    window: usize,
+    parallelogram_tolerance: f64,
+) -> Option<(Layout, [Vec<Point>; 4], Polygon)> {
+    let (v, raw) = spiked(outline, idx, spike, window);
+    let (vertices, arcs) = if rule == Rule::Rotation {
+        let p = nearest_parallelogram(v);
+        if (0..4).any(|q| p[q].distance(v[q]) > parallelogram_tolerance) {
+            return None;
+        }
+        (p, pin_arcs(&raw, p))
+    } else {
+        (v, raw)
+    };
+    let layout = Layout::new(rule, vertices)?;
+    let (_, hollow) = layout.couple(&arcs).ok()?;
+    Some((layout, arcs, hollow))
 }
 
 /// One finished tiling scheme.

@@ -1,5 +1,6 @@
 //! One module per subcommand; each turns parsed arguments into library calls.
 mod profiles;
+pub mod tile;
 
 use crate::cli::Command;
 use crate::failure::Failure;
@@ -7,5 +8,7 @@ use crate::failure::Failure;
 pub fn run(command: Command) -> Result<(), Failure> {
     match command {
         Command::Profiles(command) => profiles::run(command),
+        Command::Tile(args) => tile::run_tile(&args),
+        Command::Suggest(args) => tile::run_suggest(&args),
     }
 }

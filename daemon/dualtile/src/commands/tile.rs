@@ -1,0 +1,168 @@
+//! `dualtile tile` and `dualtile suggest`: shapes in, tilings out.
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+use dualtile_tiling::library;
+use dualtile_tiling::{Rule, SearchOptions, Shape, ShapeOptions, Tiling, suggest, tile};
+use serde::Serialize;
+
+use crate::failure::Failure;
+
+/// Which rules the search may use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum RuleArg {
+    Auto,
+    Translation,
+    Flip1,
+    Flip2,
+    Rotation,
+}
+
+impl RuleArg {
+    fn rules(self) -> Vec<Rule> {
+        match self {
+            Self::Auto => Rule::ALL.to_vec(),
+            Self::Translation => vec![Rule::Translation],
+            Self::Flip1 => vec![Rule::Flip1],
+            Self::Flip2 => vec![Rule::Flip2],
+            Self::Rotation => vec![Rule::Rotation],
+        }
+    }
+}
+
+#[derive(Debug, Args)]
+pub struct TileArgs {
+    /// The solid shape: a .svg, .json or .png file, or a library name such as `camel`.
+    #[arg(long)]
+    pub primary: String,
+    /// The hollow shape: a file or a library name.
+    #[arg(long)]
+    pub secondary: String,
+    /// Folder for tiling.json, tiling.svg and tiling.png (created if missing).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Tiling rule; `auto` searches all four.
+    #[arg(long, value_enum, default_value_t = RuleArg::Auto)]
+    pub rule: RuleArg,
+    /// Also write the 2nd..K-th best schemes, to OUT/top-<rank>/.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=50))]
+    pub top: u32,
+    /// λ of Liu's energy: weight of the solid shape's fidelity, in [0, 1].
+    #[arg(long, default_value_t = 0.5)]
+    pub lambda: f64,
+}
+
+#[derive(Debug, Args)]
+pub struct SuggestArgs {
+    /// The solid shape: a file or a library name.
+    #[arg(long)]
+    pub primary: String,
+    /// A folder of .json/.svg/.png shapes to choose from instead of the shipped library.
+    #[arg(long)]
+    pub library: Option<PathBuf>,
+    /// How many ranked shapes get a tiling written, to OUT/<rank>-<name>/.
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=100))]
+    pub top: u32,
+    /// Folder for suggestions.json and the tilings.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+fn shape(spec: &str) -> Result<Shape, Failure> {
+    library::resolve(spec, &ShapeOptions::default()).map_err(Failure::user)
+}
+
+fn options(rule: RuleArg, lambda: f64) -> Result<SearchOptions, Failure> {
+    if !(0.0..=1.0).contains(&lambda) {
+        return Err(Failure::user(format!("--lambda must be between 0 and 1, got {lambda}")));
+    }
+    let mut options = SearchOptions::default();
+    options.rules = rule.rules();
+    options.morph.lambda = lambda;
+    Ok(options)
+}
+
+fn write(tiling: &Tiling, dir: &Path) -> Result<(), Failure> {
+    tiling.write(dir).map_err(|e| Failure::user(format!("{}: cannot write: {e}", dir.display())))
+}
+
+pub fn run_tile(args: &TileArgs) -> Result<(), Failure> {
+    let (s1, s2) = (shape(&args.primary)?, shape(&args.secondary)?);
+    let options = options(args.rule, args.lambda)?;
+    let found = tile(&s1, &s2, args.top as usize, &options).map_err(Failure::user)?;
+    for (rank, candidate) in found.iter().enumerate() {
+        let tiling = Tiling::from_candidate(candidate, &s1.name, &s2.name, args.lambda);
+        let dir = if rank == 0 { args.out.clone() } else { args.out.join(format!("top-{}", rank + 1)) };
+        write(&tiling, &dir)?;
+        println!(
+            "{}/{}: rule {}, E {:.4}, fidelity solid {:.3} hollow {:.3} -> {}",
+            s1.name,
+            s2.name,
+            tiling.rule.name(),
+            tiling.energy,
+            tiling.fidelity.solid,
+            tiling.fidelity.hollow,
+            dir.join("tiling.json").display()
+        );
+    }
+    Ok(())
+}
+
+#[derive(Debug, Serialize)]
+struct Suggestions {
+    primary: String,
+    ranked: Vec<Ranked>,
+}
+
+#[derive(Debug, Serialize)]
+struct Ranked {
+    rank: usize,
+    name: String,
+    energy: f64,
+    match_cost: f64,
+    rule: Rule,
+    fidelity: dualtile_tiling::Fidelity,
+    /// Folder of its tiling, relative to suggestions.json (top K only).
+    tiling: Option<String>,
+}
+
+pub fn run_suggest(args: &SuggestArgs) -> Result<(), Failure> {
+    let s1 = shape(&args.primary)?;
+    let shapes = match &args.library {
+        Some(dir) => library::load_dir(dir, &ShapeOptions::default()).map_err(Failure::user)?,
+        None => library::builtin(),
+    };
+    if shapes.is_empty() {
+        let place = args.library.as_ref().map_or_else(|| "the shipped library".to_owned(), |d| d.display().to_string());
+        return Err(Failure::user(format!("{place}: no shapes to suggest from")));
+    }
+    let options = options(RuleArg::Auto, 0.5)?;
+    let ranked = suggest(&s1, &shapes, &options).map_err(Failure::user)?;
+    let mut out = Suggestions { primary: s1.name.clone(), ranked: Vec::new() };
+    for (i, s) in ranked.iter().enumerate() {
+        let rank = i + 1;
+        let tiling = Tiling::from_candidate(&s.best, &s1.name, &s.shape.name, options.morph.lambda);
+        let folder = (rank <= args.top as usize).then(|| format!("{rank}-{}", s.shape.name));
+        if let Some(folder) = &folder {
+            write(&tiling, &args.out.join(folder))?;
+        }
+        out.ranked.push(Ranked {
+            rank,
+            name: s.shape.name.clone(),
+            energy: s.energy,
+            match_cost: s.best.match_cost,
+            rule: tiling.rule,
+            fidelity: tiling.fidelity,
+            tiling: folder,
+        });
+    }
+    let path = args.out.join("suggestions.json");
+    let text = serde_json::to_string_pretty(&out).map_err(|e| Failure::Internal(e.into()))? + "\n";
+    std::fs::create_dir_all(&args.out)
+        .and_then(|()| std::fs::write(&path, text))
+        .map_err(|e| Failure::user(format!("{}: cannot write: {e}", path.display())))?;
+    for r in out.ranked.iter().take(args.top as usize) {
+        println!("{}. {} (E {:.4}, rule {})", r.rank, r.name, r.energy, r.rule.name());
+    }
+    Ok(())
+}
