@@ -112,6 +112,8 @@ pub fn run_tile(args: &TileArgs) -> Result<(), Failure> {
 struct Suggestions {
     primary: String,
     ranked: Vec<Ranked>,
+    /// Library shapes that passed no fast-reject test or gave no valid tiling.
+    rejected: Vec<String>,
 }
 
 #[derive(Debug, Serialize)]
@@ -138,7 +140,12 @@ pub fn run_suggest(args: &SuggestArgs) -> Result<(), Failure> {
     }
     let options = options(RuleArg::Auto, 0.5)?;
     let ranked = suggest(&s1, &shapes, &options).map_err(Failure::user)?;
-    let mut out = Suggestions { primary: s1.name.clone(), ranked: Vec::new() };
+    let rejected = shapes
+        .iter()
+        .filter(|s| s.name != s1.name && !ranked.iter().any(|r| r.shape.name == s.name))
+        .map(|s| s.name.clone())
+        .collect();
+    let mut out = Suggestions { primary: s1.name.clone(), ranked: Vec::new(), rejected };
     for (i, s) in ranked.iter().enumerate() {
         let rank = i + 1;
         let tiling = Tiling::from_candidate(&s.best, &s1.name, &s.shape.name, options.morph.lambda);

@@ -1,0 +1,121 @@
+//! `dualtile tile` and `dualtile suggest` as a user runs them.
+use std::process::{Command, Output};
+
+fn dualtile(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_dualtile")).args(args).env_remove("RUST_LOG").output().expect("dualtile runs")
+}
+
+fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+const LIBRARY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../slicer/tiling/library");
+
+#[test]
+fn tile_writes_the_three_files_for_library_names() {
+    let out = tempfile::tempdir().unwrap();
+    let dir = out.path().join("camel-dog");
+    let o = dualtile(&["tile", "--primary", "camel", "--secondary", "dog", "--out", dir.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in ["tiling.json", "tiling.svg", "tiling.png"] {
+        assert!(dir.join(f).is_file(), "{f} missing");
+    }
+    let json: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("tiling.json")).unwrap()).unwrap();
+    assert_eq!(json["primary"], "camel");
+    assert_eq!(json["secondary"], "dog");
+}
+
+#[test]
+fn tile_takes_files_and_a_fixed_rule() {
+    let out = tempfile::tempdir().unwrap();
+    let (s1, s2) = (format!("{LIBRARY}/bird.json"), format!("{LIBRARY}/fish.json"));
+    let dir = out.path().join("t");
+    let o = dualtile(&[
+        "tile",
+        "--primary",
+        &s1,
+        "--secondary",
+        &s2,
+        "--out",
+        dir.to_str().unwrap(),
+        "--rule",
+        "translation",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let json: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("tiling.json")).unwrap()).unwrap();
+    assert_eq!(json["rule"], "translation");
+    assert_eq!(json["tiles"].as_array().unwrap().len(), 2);
+}
+
+#[test]
+fn bad_input_exits_2_with_one_line_naming_the_file() {
+    let out = tempfile::tempdir().unwrap();
+    let convex = out.path().join("ellipse.json");
+    let pts: Vec<String> = (0..40)
+        .map(|i| {
+            let t = f64::from(i) * std::f64::consts::TAU / 40.0;
+            format!("[{}, {}]", 30.0 * t.cos(), 20.0 * t.sin())
+        })
+        .collect();
+    std::fs::write(&convex, format!("{{\"points\": [{}]}}", pts.join(","))).unwrap();
+    let o_dir = out.path().join("o");
+    let o_dir = o_dir.to_str().unwrap();
+    let cases: [(&[&str], &str); 4] = [
+        (
+            &["tile", "--primary", convex.to_str().unwrap(), "--secondary", "dog", "--out", o_dir],
+            "ellipse.json: shape is convex",
+        ),
+        (
+            &["tile", "--primary", "nope.svg", "--secondary", "dog", "--out", o_dir],
+            "nope.svg: cannot read: no such file",
+        ),
+        (
+            &["tile", "--primary", "camel", "--secondary", "dog", "--out", o_dir, "--lambda", "2"],
+            "--lambda must be between 0 and 1",
+        ),
+        (&["suggest", "--primary", "camel", "--library", o_dir, "--out", o_dir], "cannot read"),
+    ];
+    for (args, expected) in cases {
+        let o = dualtile(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        let err = stderr(&o);
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.starts_with("error: ") && err.contains(expected), "{err}");
+    }
+}
+
+#[test]
+fn suggest_ranks_a_library_folder() {
+    let out = tempfile::tempdir().unwrap();
+    let lib = out.path().join("lib");
+    std::fs::create_dir(&lib).unwrap();
+    for name in ["dog", "fish", "lily"] {
+        std::fs::copy(format!("{LIBRARY}/{name}.json"), lib.join(format!("{name}.json"))).unwrap();
+    }
+    let dir = out.path().join("s");
+    let o = dualtile(&[
+        "suggest",
+        "--primary",
+        "camel",
+        "--library",
+        lib.to_str().unwrap(),
+        "--top",
+        "2",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("suggestions.json")).unwrap()).unwrap();
+    let ranked = json["ranked"].as_array().unwrap();
+    let rejected = json["rejected"].as_array().unwrap();
+    assert_eq!(ranked.len() + rejected.len(), 3, "every library shape is ranked or rejected");
+    assert!(ranked.len() >= 2);
+    let energies: Vec<f64> = ranked.iter().map(|r| r["energy"].as_f64().unwrap()).collect();
+    assert!(energies.windows(2).all(|w| w[0] <= w[1]), "{energies:?}");
+    for r in &ranked[..2] {
+        let folder = r["tiling"].as_str().unwrap();
+        assert!(dir.join(folder).join("tiling.json").is_file(), "{folder}");
+    }
+    assert!(ranked[2..].iter().all(|r| r["tiling"].is_null()));
+}

@@ -1,0 +1,65 @@
+//! The shipped pairs: each must tile, stay recognisable, and keep the
+//! fidelity the README records (a regression shows up here first).
+mod common;
+
+use common::check_tiling;
+use dualtile_tiling::{SearchOptions, Tiling, library, tile};
+
+/// (solid, hollow, rule, highest phi solid, highest phi hollow): the README's
+/// numbers plus a small margin.
+const PAIRS: [(&str, &str, &str, f64, f64); 3] = [
+    ("camel", "dog", "translation", 0.08, 0.50),
+    ("swan", "lily", "flip1", 0.08, 0.54),
+    ("bird", "fish", "flip2", 0.08, 0.36),
+];
+
+fn run(pair: (&str, &str, &str, f64, f64)) {
+    let (a, b, rule, max_solid, max_hollow) = pair;
+    let shapes = library::builtin();
+    let find = |n: &str| shapes.iter().find(|s| s.name == n).unwrap_or_else(|| panic!("{n} is shipped")).clone();
+    let (s1, s2) = (find(a), find(b));
+    let found = tile(&s1, &s2, 1, &SearchOptions::default()).unwrap();
+    let tiling = Tiling::from_candidate(&found[0], a, b, 0.5);
+    check_tiling(&tiling).unwrap();
+    assert_eq!(tiling.rule.name(), rule, "{a}/{b}");
+    assert!(tiling.fidelity.solid <= max_solid, "{a}/{b} solid phi {}", tiling.fidelity.solid);
+    assert!(tiling.fidelity.hollow <= max_hollow, "{a}/{b} hollow phi {}", tiling.fidelity.hollow);
+    // The three files, read back by third-party readers.
+    let dir = tempfile::tempdir().unwrap();
+    tiling.write(dir.path()).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("tiling.json")).unwrap()).unwrap();
+    for key in ["rule", "lattice", "tiles", "tiling_vertices", "energy", "fidelity"] {
+        assert!(json.get(key).is_some(), "tiling.json lacks {key}");
+    }
+    assert_eq!(json["rule"], rule);
+    assert!(json["tiles"].as_array().unwrap().iter().any(|t| t["kind"] == "hollow"));
+    let svg = std::fs::read_to_string(dir.path().join("tiling.svg")).unwrap();
+    assert!(svg.starts_with("<?xml") && svg.matches("<path").count() > 8);
+    let png = tiny_skia::Pixmap::decode_png(&std::fs::read(dir.path().join("tiling.png")).unwrap()).unwrap();
+    // Both colours are there in quantity: a patch, not a single tile.
+    let (mut solid, mut hollow) = (0usize, 0usize);
+    for p in png.pixels() {
+        let c = p.demultiply();
+        let rgb = [c.red(), c.green(), c.blue()];
+        solid += usize::from(rgb == [0x1f, 0x4e, 0x5f]);
+        hollow += usize::from(rgb == [0xf2, 0xd8, 0xa7]);
+    }
+    let total = png.pixels().len();
+    assert!(solid > total / 10 && hollow > total / 10, "solid {solid} hollow {hollow} of {total}");
+}
+
+#[test]
+fn camel_and_dog() {
+    run(PAIRS[0]);
+}
+
+#[test]
+fn swan_and_lily() {
+    run(PAIRS[1]);
+}
+
+#[test]
+fn bird_and_fish() {
+    run(PAIRS[2]);
+}
