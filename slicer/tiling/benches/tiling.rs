@@ -53,6 +53,9 @@ fn main() {
     for (a, b) in [("camel", "dog"), ("swan", "lily"), ("bird", "fish")] {
         let (Some(s1), Some(s2)) = (find(a), find(b)) else { continue };
         let t = Instant::now();
+        let enumerated = dualtile_tiling::search::schemes(&s1, &opts).len();
+        println!("  {a}: {enumerated} valid schemes enumerated in {:.3} s", t.elapsed().as_secs_f64());
+        let t = Instant::now();
         let result = tile(&s1, &s2, 1, &opts).expect("tiling");
         let c = &result[0];
         println!(
@@ -67,10 +70,10 @@ fn main() {
     for name in ["camel", "swan", "bird"] {
         let Some(s1) = find(name) else { continue };
         let t = Instant::now();
-        let ranked = suggest(&s1, &library, &opts).expect("suggest");
+        let ranked = suggest(&s1, &library, 3, &opts).expect("suggest");
         let dt = t.elapsed().as_secs_f64();
         println!(
-            "suggest {name} over {} shapes: {dt:.3} s ({:.1} ms per library shape); best {} (E {:.4})",
+            "suggest {name} over {} shapes (top 3 refined): {dt:.3} s ({:.1} ms per library shape); best {} (E {:.4})",
             library.len(),
             1000.0 * dt / library.len() as f64,
             ranked[0].shape.name,

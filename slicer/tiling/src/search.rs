@@ -314,30 +314,55 @@ pub struct SuggestionScore {
 
 /// Ranks `library` as the second shape for S1 (Liu Fig. 8): the schemes of
 /// S1 are enumerated once; each library shape is matched only against
-/// hollows whose isoperimetric quotient is close to its own, and its best
-/// few are morphed.
-pub fn suggest(s1: &Shape, library: &[Shape], options: &SearchOptions) -> Result<Vec<Suggestion>, SearchError> {
+/// hollows whose isoperimetric quotient is close to its own (the fast
+/// reject), its best few schemes are scored with S1 kept as it is (w = 1,
+/// one energy evaluation each), and the best `refine` shapes are then
+/// re-searched with the full morph and re-ranked among themselves.
+pub fn suggest(
+    s1: &Shape,
+    library: &[Shape],
+    refine: usize,
+    options: &SearchOptions,
+) -> Result<Vec<Suggestion>, SearchError> {
     options.validate()?;
     let all = schemes(s1, options);
     if all.is_empty() {
         return Err(SearchError::NoValidScheme { shape: s1.name.clone(), rules: rule_names(&options.rules) });
     }
+    let mut quick = options.clone();
+    quick.morph.weights = vec![1.0];
+    quick.morph.arc_sweeps = 0;
     let per_rule = options.shortlist_per_rule.div_ceil(2).max(1);
+    let rank = |opts: &SearchOptions, s2: &Shape, per_rule: usize| -> Option<Candidate> {
+        let s2_tar = Tar::of(&s2.outline, opts.morph.match_points);
+        let iq = Some((s2.outline.compactness(), opts.iq_reject));
+        let picks = shortlist(&all, &s2_tar, iq, per_rule, &opts.rules);
+        finish(&all, &picks, s1, s2, opts).into_iter().next()
+    };
     let mut ranked: Vec<(usize, Suggestion)> = library
         .iter()
         .enumerate()
         .filter(|(_, s2)| s2.name != s1.name)
         .filter_map(|(li, s2)| {
-            let s2_tar = Tar::of(&s2.outline, options.morph.match_points);
-            let iq = Some((s2.outline.compactness(), options.iq_reject));
-            let picks = shortlist(&all, &s2_tar, iq, per_rule, &options.rules);
-            let best = finish(&all, &picks, s1, s2, options).into_iter().next()?;
+            let best = rank(&quick, s2, per_rule)?;
             Some((li, Suggestion { shape: s2.clone(), energy: best.coupled.energy, best }))
         })
         .collect();
     if ranked.is_empty() {
         return Err(SearchError::NoSuggestion { shape: s1.name.clone() });
     }
-    ranked.sort_by(|a, b| a.1.energy.total_cmp(&b.1.energy).then(a.0.cmp(&b.0)));
+    let order =
+        |a: &(usize, Suggestion), b: &(usize, Suggestion)| a.1.energy.total_cmp(&b.1.energy).then(a.0.cmp(&b.0));
+    ranked.sort_by(order);
+    let refine = refine.min(ranked.len());
+    for (_, s) in &mut ranked[..refine] {
+        if let Some(best) = rank(options, &s.shape, options.shortlist_per_rule) {
+            if best.coupled.energy <= s.energy {
+                s.energy = best.coupled.energy;
+                s.best = best;
+            }
+        }
+    }
+    ranked[..refine].sort_by(order);
     Ok(ranked.into_iter().map(|(_, s)| s).collect())
 }

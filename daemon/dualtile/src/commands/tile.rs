@@ -139,7 +139,7 @@ pub fn run_suggest(args: &SuggestArgs) -> Result<(), Failure> {
         return Err(Failure::user(format!("{place}: no shapes to suggest from")));
     }
     let options = options(RuleArg::Auto, 0.5)?;
-    let ranked = suggest(&s1, &shapes, &options).map_err(Failure::user)?;
+    let ranked = suggest(&s1, &shapes, args.top as usize, &options).map_err(Failure::user)?;
     let rejected = shapes
         .iter()
         .filter(|s| s.name != s1.name && !ranked.iter().any(|r| r.shape.name == s.name))
