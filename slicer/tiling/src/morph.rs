@@ -41,13 +41,7 @@ pub struct MorphOptions {
 
 impl Default for MorphOptions {
     fn default() -> Self {
-        Self {
-            lambda: 0.5,
-            weights: vec![0.25, 0.4, 0.55, 0.7, 0.85, 1.0],
-            match_points: 64,
-            arc_sweeps: 0,
-            intrinsic: true,
-        }
+        Self { lambda: 0.5, weights: vec![0.4, 0.7, 0.85, 1.0], match_points: 64, arc_sweeps: 0, intrinsic: true }
     }
 }
 

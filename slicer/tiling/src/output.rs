@@ -46,6 +46,8 @@ pub struct Tiling {
     pub fidelity: Fidelity,
     pub primary: String,
     pub secondary: String,
+    /// The hollow matches the secondary shape's mirror image.
+    pub secondary_mirrored: bool,
     pub lambda: f64,
     /// The four tiling vertices of the first solid tile, v1..v4.
     pub quad: [[f64; 2]; 4],
@@ -78,6 +80,7 @@ impl Tiling {
             fidelity: Fidelity { solid: c.coupled.solid.phi, hollow: c.coupled.hollow.phi },
             primary: primary.to_owned(),
             secondary: secondary.to_owned(),
+            secondary_mirrored: c.mirrored,
             lambda,
             quad: layout.vertices.map(xy),
             match_cost: c.match_cost,

@@ -32,9 +32,12 @@ pub struct SearchOptions {
     /// Isoperimetric-quotient fast reject in `suggest`: schemes whose hollow's
     /// quotient differs from S2's by more than this are not matched (default 0.2).
     pub iq_reject: f64,
-    /// Also try every choice with its vertices pushed outwards by this share of
-    /// S1's bounding-box diagonal (0 = never; default 0.03).
-    pub spike: f64,
+    /// Also try every choice with its vertices pushed outwards by each of
+    /// these shares of S1's bounding-box diagonal (default 0.03; adding 0.06
+    /// measured 3x the schemes, twice the time and no lower E on the shipped pairs).
+    pub spikes: Vec<f64>,
+    /// Also try S2 mirrored (default true).
+    pub mirror: bool,
     /// Morph options (λ, weights, sample counts).
     pub morph: MorphOptions,
 }
@@ -49,7 +52,8 @@ impl Default for SearchOptions {
             min_arc_share: 0.06,
             max_area_ratio: 4.0,
             iq_reject: 0.2,
-            spike: 0.03,
+            spikes: vec![0.03],
+            mirror: true,
             morph: MorphOptions::default(),
         }
     }
@@ -155,7 +159,8 @@ pub fn schemes(s1: &Shape, options: &SearchOptions) -> Vec<Scheme> {
             }
         }
     }
-    let spikes: Vec<f64> = std::iter::once(0.0).chain((options.spike > 0.0).then_some(options.spike * diag)).collect();
+    let spikes: Vec<f64> =
+        std::iter::once(0.0).chain(options.spikes.iter().filter(|s| **s > 0.0).map(|s| s * diag)).collect();
     let mut jobs: Vec<([usize; 4], Rule, f64)> = Vec::with_capacity(quads.len() * options.rules.len() * spikes.len());
     for q in &quads {
         for r in &options.rules {
@@ -225,6 +230,8 @@ pub struct Candidate {
     pub coupled: Coupled,
     /// TAR/DSW cost of matching S2 to the uncoupled hollow M.
     pub match_cost: f64,
+    /// Whether S2 was used mirrored (its fidelity is then to the mirror image).
+    pub mirrored: bool,
 }
 
 fn shortlist(
@@ -261,11 +268,22 @@ fn finish(
         .filter_map(|&(cost, i)| {
             let scheme = &schemes[i];
             let coupled = morph(&scheme.layout, &scheme.arcs, s1, s2, &options.morph)?;
-            Some((i, Candidate { scheme: scheme.clone(), coupled, match_cost: cost }))
+            Some((i, Candidate { scheme: scheme.clone(), coupled, match_cost: cost, mirrored: false }))
         })
         .collect();
     done.sort_by(|a, b| a.1.coupled.energy.total_cmp(&b.1.coupled.energy).then(a.0.cmp(&b.0)));
     done.into_iter().map(|(_, c)| c).collect()
+}
+
+/// S2 as given, and (if allowed) mirrored: a dog facing the other way is
+/// still a dog, and the flip rules mirror half the hollows anyway.
+fn variants(s2: &Shape, mirror: bool) -> Vec<(bool, Shape)> {
+    let mut out = vec![(false, s2.clone())];
+    if mirror {
+        let flip = dualtile_geom::DAffine2::from_scale(Point::new(-1.0, 1.0));
+        out.push((true, Shape { name: s2.name.clone(), outline: s2.outline.transformed(flip) }));
+    }
+    out
 }
 
 fn rule_names(rules: &[Rule]) -> String {
@@ -280,10 +298,15 @@ pub fn tile(s1: &Shape, s2: &Shape, top_k: usize, options: &SearchOptions) -> Re
     if all.is_empty() {
         return Err(no_scheme());
     }
-    let s2_tar = Tar::of(&s2.outline, options.morph.match_points);
     let per_rule = options.shortlist_per_rule.max(top_k.div_ceil(options.rules.len()));
-    let picks = shortlist(&all, &s2_tar, None, per_rule, &options.rules);
-    let mut done = finish(&all, &picks, s1, s2, options);
+    let mut done = Vec::new();
+    for (mirrored, s2) in variants(s2, options.mirror) {
+        let s2_tar = Tar::of(&s2.outline, options.morph.match_points);
+        let picks = shortlist(&all, &s2_tar, None, per_rule, &options.rules);
+        done.extend(finish(&all, &picks, s1, &s2, options).into_iter().map(|c| Candidate { mirrored, ..c }));
+    }
+    // Stable: ties keep the unmirrored, lower-index scheme first.
+    done.sort_by(|a, b| a.coupled.energy.total_cmp(&b.coupled.energy));
     if done.is_empty() {
         return Err(no_scheme());
     }
@@ -332,12 +355,19 @@ pub fn suggest(
     let mut quick = options.clone();
     quick.morph.weights = vec![1.0];
     quick.morph.arc_sweeps = 0;
+    // Mirrors double the matching work; only the shapes that get refined try them.
+    quick.mirror = false;
     let per_rule = options.shortlist_per_rule.div_ceil(2).max(1);
     let rank = |opts: &SearchOptions, s2: &Shape, per_rule: usize| -> Option<Candidate> {
-        let s2_tar = Tar::of(&s2.outline, opts.morph.match_points);
         let iq = Some((s2.outline.compactness(), opts.iq_reject));
-        let picks = shortlist(&all, &s2_tar, iq, per_rule, &opts.rules);
-        finish(&all, &picks, s1, s2, opts).into_iter().next()
+        variants(s2, opts.mirror)
+            .into_iter()
+            .filter_map(|(mirrored, s2)| {
+                let s2_tar = Tar::of(&s2.outline, opts.morph.match_points);
+                let picks = shortlist(&all, &s2_tar, iq, per_rule, &opts.rules);
+                finish(&all, &picks, s1, &s2, opts).into_iter().next().map(|c| Candidate { mirrored, ..c })
+            })
+            .min_by(|a, b| a.coupled.energy.total_cmp(&b.coupled.energy))
     };
     let mut ranked: Vec<(usize, Suggestion)> = library
         .iter()

@@ -9,7 +9,7 @@ use dualtile_tiling::{SearchOptions, Tiling, library, tile};
 /// numbers plus a small margin.
 const PAIRS: [(&str, &str, &str, f64, f64); 3] = [
     ("camel", "dog", "translation", 0.08, 0.50),
-    ("swan", "lily", "flip1", 0.08, 0.54),
+    ("swan", "lily", "flip2", 0.08, 0.47),
     ("bird", "fish", "flip2", 0.08, 0.36),
 ];
 

@@ -186,3 +186,29 @@ fn every_shipped_shape_is_a_valid_tiling_shape() {
         assert!(s.outline.is_simple() && s.outline.is_ccw(), "{}", s.name);
     }
 }
+
+mod never_panics {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 64, .. ProptestConfig::default() })]
+        /// Arbitrary bytes, and arbitrary bytes after a valid header, give an
+        /// answer (a shape or an error), never a panic.
+        #[test]
+        fn any_bytes_in_any_format(bytes in prop::collection::vec(any::<u8>(), 0..400), format in 0..3usize) {
+            let format = [Format::Svg, Format::Json, Format::Png][format];
+            let _ = parse_shape(&bytes, Some(format), "f", &ShapeOptions::default());
+            let mut png = b"\x89PNG\r\n\x1a\n".to_vec();
+            png.extend_from_slice(&bytes);
+            let _ = parse_shape(&png, Some(Format::Png), "f", &ShapeOptions::default());
+            let svg = format!("<svg xmlns=\"http://www.w3.org/2000/svg\"><path d=\"{}\"/></svg>", String::from_utf8_lossy(&bytes));
+            let _ = parse_shape(svg.as_bytes(), Some(Format::Svg), "f", &ShapeOptions::default());
+        }
+
+        #[test]
+        fn any_points_in_json(points in prop::collection::vec((-1e6..1e6f64, -1e6..1e6f64), 0..40)) {
+            let _ = parse_shape(json(&points).as_bytes(), Some(Format::Json), "f", &ShapeOptions::default());
+        }
+    }
+}
