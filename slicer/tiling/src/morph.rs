@@ -37,11 +37,20 @@ pub struct MorphOptions {
     /// Blend arcs intrinsically (edge lengths and directions) rather than by
     /// point positions (default true).
     pub intrinsic: bool,
+    /// Fit S2's corner points to the fixed tiling vertices (default true).
+    pub fit_corners: bool,
 }
 
 impl Default for MorphOptions {
     fn default() -> Self {
-        Self { lambda: 0.5, weights: vec![0.4, 0.7, 0.85, 1.0], match_points: 64, arc_sweeps: 0, intrinsic: true }
+        Self {
+            lambda: 0.5,
+            weights: vec![0.4, 0.7, 0.85, 1.0],
+            match_points: 64,
+            arc_sweeps: 0,
+            intrinsic: true,
+            fit_corners: true,
+        }
     }
 }
 
@@ -183,6 +192,55 @@ pub fn intrinsic_blend(a: &[Point], b: &[Point], w: f64, v0: Point, v1: Point) -
     out
 }
 
+/// Moves the four S2 points matched to M's corners along S2 (keeping their
+/// cyclic order) so that one similarity puts them as near the fixed corners
+/// as possible: the arcs then need only small end corrections. Returns the
+/// fractions (increasing, within one turn of the first) and the similarity.
+fn fit_corners(s2: &Polygon, corners: &[Point], start: [f64; 4]) -> ([f64; 4], DAffine2) {
+    let perimeter = s2.perimeter();
+    let mut g = start;
+    for p in 1..4 {
+        while g[p] < g[p - 1] {
+            g[p] += 1.0;
+        }
+    }
+    let residual = |g: &[f64; 4]| -> (f64, DAffine2) {
+        let from: Vec<Point> = g.iter().map(|&f| s2.point_at(f * perimeter)).collect();
+        let fit = similarity_fit(&from, corners);
+        let r = from.iter().zip(corners).map(|(a, b)| fit.transform_point2(*a).distance_squared(*b)).sum::<f64>();
+        // Relative to the corners' spread, so scale does not decide.
+        (r / corners.iter().map(|c| c.distance_squared(corners[0])).sum::<f64>().max(f64::MIN_POSITIVE), fit)
+    };
+    let min_gap = 0.04;
+    let mut best = residual(&g);
+    for step in [0.04, 0.02, 0.01, 0.005] {
+        for _ in 0..4 {
+            let mut improved = false;
+            for p in 0..4 {
+                for d in [-step, step] {
+                    let mut trial = g;
+                    trial[p] += d;
+                    let ordered =
+                        (0..3).all(|q| trial[q + 1] - trial[q] >= min_gap) && trial[0] + 1.0 - trial[3] >= min_gap;
+                    if !ordered {
+                        continue;
+                    }
+                    let r = residual(&trial);
+                    if r.0 < best.0 {
+                        best = r;
+                        g = trial;
+                        improved = true;
+                    }
+                }
+            }
+            if !improved {
+                break;
+            }
+        }
+    }
+    (g, best.1)
+}
+
 /// Eq. 3: (Area(T ∪ S) − Area(T ∩ S)) / Area(T ∪ S).
 pub fn phi(t: &Polygon, s: &Polygon) -> f64 {
     let (rt, rs) = (Region::from_polygon(t), Region::from_polygon(s));
@@ -216,7 +274,24 @@ pub fn morph(
         acc += piece_lengths[p];
         f
     });
-    let corr = Correspondence::new(&m, &s2.outline, n);
+    let mut corr = Correspondence::new(&m, &s2.outline, n);
+    let corner_points: Vec<Point> = layout.pieces.iter().map(|p| layout.piece_points(p, &s1_arcs[p.arc])[0]).collect();
+    let corners_s2 = if options.fit_corners {
+        let (g, alignment) = fit_corners(&s2.outline, &corner_points, corners_m.map(|f| corr.at(f)));
+        corr.alignment = alignment;
+        Some(g)
+    } else {
+        None
+    };
+    // The S2 fraction matched to M fraction f: DSW's, or (with fitted corners)
+    // uniform within each piece between the fitted corners.
+    let s2_fraction = |p: usize, f: f64| -> f64 {
+        let Some(g) = corners_s2 else { return corr.at(f) };
+        let (c0, c1) = (corners_m[p], if p == 3 { 1.0 } else { corners_m[p + 1] });
+        let (g0, g1) = (g[p], if p == 3 { g[0] + 1.0 } else { g[p + 1] });
+        let t = if c1 > c0 { ((f - c0) / (c1 - c0)).clamp(0.0, 1.0) } else { 0.0 };
+        g0 + t * (g1 - g0)
+    };
     let tar_s1 = Tar::of(&s1.outline, n);
     let tar_s2 = Tar::of(&s2.outline, n);
     let s1_points: Vec<Point> = s1_arcs.iter().flat_map(|a| a[..a.len() - 1].iter().copied()).collect();
@@ -248,7 +323,7 @@ pub fn morph(
         let mut along_all = Vec::new();
         for (p, piece) in layout.pieces.iter().enumerate() {
             let along: Vec<Point> =
-                piece_fractions[p].iter().map(|&f| aligned.point_at(corr.at(f) * perimeter)).collect();
+                piece_fractions[p].iter().map(|&f| aligned.point_at(s2_fraction(p, f) * perimeter)).collect();
             along_all.extend_from_slice(&along[..along.len() - 1]);
             back[piece.arc] = layout.unplace(piece, &along);
         }
