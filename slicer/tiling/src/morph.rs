@@ -247,7 +247,14 @@ pub fn phi(t: &Polygon, s: &Polygon) -> f64 {
     let xor = rt.xor(&rs).area();
     let inter = rt.intersection(&rs).area();
     let union = xor + inter;
-    if union <= 0.0 { 1.0 } else { xor / union }
+    // An empty xor is exactly 0 (not −0, which JSON would print as -0.0).
+    if union <= 0.0 {
+        1.0
+    } else if xor <= 0.0 {
+        0.0
+    } else {
+        xor / union
+    }
 }
 
 fn deformation(t: &Polygon, source_aligned: &Polygon, tar_t: &Tar, tar_s: &Tar) -> Deformation {
