@@ -78,6 +78,32 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, .. ProptestConfig::default() })]
+    /// The same property on many more shapes: run in release by CI
+    /// (`cargo test --release -p dualtile-tiling -- --ignored`).
+    #[test]
+    #[ignore = "heavy: run in release"]
+    fn many_random_shapes_tile_the_plane_under_every_rule(
+        half in (4.0..14.0f64, 4.0..14.0f64),
+        arms in prop::array::uniform4(8.0..40.0f64),
+        angle in 0.0..6.3f64,
+        h2 in harmonics(),
+    ) {
+        // Harmonics too weak for a concavity give a convex blob, which import refuses.
+        let s2 = try_blob("s2", &h2, 30.0);
+        prop_assume!(s2.is_ok());
+        let (s1, s2) = (cross("s1", half, arms, angle), s2.unwrap());
+        let mut any = false;
+        for rule in Rule::ALL {
+            let result = run(rule, &s1, &s2);
+            prop_assert!(result.is_ok(), "{:?}", result.err());
+            any |= result.unwrap().is_some();
+        }
+        prop_assert!(any, "no rule found a scheme");
+    }
+}
+
 #[test]
 fn the_checker_catches_gaps_overlaps_and_loose_tiles() {
     let s1 = cross("s1", (9.0, 10.0), [37.0, 25.0, 28.0, 20.0], 0.0);
