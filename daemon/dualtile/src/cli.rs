@@ -21,6 +21,10 @@ pub enum Command {
     /// List, show and check printer, cutter and material profiles.
     #[command(subcommand)]
     Profiles(ProfilesCommand),
+    /// Stream a G-code file to a Marlin printer over serial.
+    Stream(crate::commands::stream::StreamArgs),
+    /// Run a simulated Marlin printer on a pseudo-terminal.
+    SimPrinter(crate::commands::sim_printer::SimPrinterArgs),
 }
 
 #[derive(Debug, Subcommand)]

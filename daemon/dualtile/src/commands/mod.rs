@@ -1,5 +1,7 @@
 //! One module per subcommand; each turns parsed arguments into library calls.
 mod profiles;
+pub mod sim_printer;
+pub mod stream;
 
 use crate::cli::Command;
 use crate::failure::Failure;
@@ -7,5 +9,7 @@ use crate::failure::Failure;
 pub fn run(command: Command) -> Result<(), Failure> {
     match command {
         Command::Profiles(command) => profiles::run(command),
+        Command::Stream(args) => stream::run(&args),
+        Command::SimPrinter(args) => sim_printer::run(&args),
     }
 }
