@@ -158,9 +158,11 @@ async fn run(
 ) {
     let mut partial: Vec<u8> = Vec::new();
     let mut closing = false;
+    let mut traffic = Traffic::default();
     loop {
         let mut out = Vec::new();
         while let Some(line) = host.poll_transmit() {
+            traffic.push(">>", line.trim_end());
             out.extend_from_slice(line.as_bytes());
         }
         if !out.is_empty() && write.send(out).is_err() {
@@ -169,6 +171,7 @@ async fn run(
         while let Some(event) = host.poll_event() {
             if let Event::Failed(f) = &event {
                 tracing::warn!("printer: {f}");
+                tracing::info!("last serial traffic before the failure:\n{}", traffic.dump());
             }
             let _ = events.send(event);
         }
@@ -193,6 +196,7 @@ async fn run(
                     while let Some(pos) = partial[start..].iter().position(|&b| b == b'\n') {
                         let line = String::from_utf8_lossy(&partial[start..start + pos]).into_owned();
                         tracing::trace!(target: "serial", "<< {line}");
+                        traffic.push("<<", &line);
                         host.handle_line(&line, now);
                         start += pos + 1;
                     }
@@ -217,6 +221,25 @@ async fn run(
     }
     // A short grace so an emergency stop written just now reaches the port.
     tokio::time::sleep(Duration::from_millis(20)).await;
+}
+
+/// The most recent lines each way, dumped when the session fails.
+#[derive(Default)]
+struct Traffic(std::collections::VecDeque<String>);
+
+impl Traffic {
+    const KEEP: usize = 32;
+
+    fn push(&mut self, direction: &str, line: &str) {
+        if self.0.len() == Self::KEEP {
+            self.0.pop_front();
+        }
+        self.0.push_back(format!("{direction} {line}"));
+    }
+
+    fn dump(&self) -> String {
+        self.0.iter().map(String::as_str).collect::<Vec<_>>().join("\n")
+    }
 }
 
 async fn sleep_until(deadline: Option<tokio::time::Instant>) {

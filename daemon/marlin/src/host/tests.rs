@@ -575,3 +575,65 @@ fn faults_in_lockstep_lose_and_duplicate_nothing() {
         assert_eq!(job_lines(&executed), expected, "{flow:?}, ok after resend: {ok_after_resend}");
     }
 }
+
+mod fuzz {
+    use proptest::prelude::*;
+
+    use super::*;
+
+    fn reply() -> impl Strategy<Value = String> {
+        prop_oneof![
+            Just("ok".to_owned()),
+            (0i64..40).prop_map(|n| format!("ok N{n} P15 B{}", n % 5)),
+            (-3i64..40).prop_map(|n| format!("Resend: {n}")),
+            (0i64..40).prop_map(|n| format!("rs {n}")),
+            Just("start".to_owned()),
+            Just("wait".to_owned()),
+            Just("echo:busy: processing".to_owned()),
+            Just("T:20.0 /0.0 B:20.0 /0.0 @:0 B@:0".to_owned()),
+            Just("Error:checksum mismatch, Last Line: 3".to_owned()),
+            Just("//action:pause".to_owned()),
+            Just("//action:resume".to_owned()),
+            Just("//action:cancel".to_owned()),
+            any::<String>(),
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(512))]
+
+        /// Whatever the printer says, in whatever order and timing, the host
+        /// never panics, never exceeds its window, and only ever writes
+        /// well-framed lines (or M112).
+        #[test]
+        fn host_survives_any_replies(
+            replies in prop::collection::vec((reply(), 0u64..3000), 1..80),
+            window in 1usize..6,
+        ) {
+            let flow = if window == 1 { FlowControl::PingPong } else { FlowControl::SendAhead { window } };
+            let now = Instant::now();
+            let mut s = Script { host: Host::new(HostConfig { flow, response_timeout: ms(1000), ..quiet() }, now).unwrap(), now };
+            s.reply("ok");
+            s.job(&["G28", "G1 X1", "G1 X2", "M109 S200", "G1 X3", "G1 X4", "G1 X5"]);
+            for (line, wait) in replies {
+                s.reply(&line);
+                s.wait(ms(wait));
+                prop_assert!(s.host.in_flight.len() <= window, "{} in flight", s.host.in_flight.len());
+                for sent in s.sent() {
+                    let n: i64 = sent.get(1..sent.find(' ').unwrap_or(1)).and_then(|d| d.parse().ok()).unwrap_or(-1);
+                    prop_assert!(sent == "M112" || frame::check(&sent, n - 1).is_ok(), "{sent}");
+                }
+            }
+        }
+
+        #[test]
+        fn simulator_survives_any_bytes(chunks in prop::collection::vec(prop::collection::vec(any::<u8>(), 0..200), 0..20)) {
+            let now = Instant::now();
+            let mut sim = SimPrinter::new(SimConfig::default(), now).unwrap();
+            for (i, chunk) in chunks.iter().enumerate() {
+                sim.receive(chunk, now + Duration::from_secs(i as u64));
+                while sim.poll_output().is_some() {}
+            }
+        }
+    }
+}
