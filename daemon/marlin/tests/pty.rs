@@ -28,6 +28,8 @@ fn host(flow: FlowControl) -> HostConfig {
     let mut config = HostConfig::default();
     config.flow = flow;
     config.response_timeout = Duration::from_millis(150);
+    // A pty or a pipe delivers in microseconds: repeated requests come at once or never.
+    config.resend_settle = Duration::from_millis(15);
     config.temperature_report_s = Some(1);
     config
 }
@@ -43,10 +45,21 @@ fn executed_job(executed: &[Executed]) -> Vec<String> {
 }
 
 async fn stream_exactly_once(lines: usize, corrupt_rate: f64, drop_ok_rate: f64, flow: FlowControl) {
+    stream_exactly_once_with(lines, corrupt_rate, drop_ok_rate, flow, |_| {}).await;
+}
+
+async fn stream_exactly_once_with(
+    lines: usize,
+    corrupt_rate: f64,
+    drop_ok_rate: f64,
+    flow: FlowControl,
+    firmware: impl FnOnce(&mut SimConfig),
+) {
     let printer_sim = simulator(sim(|c| {
         c.corrupt_rate = corrupt_rate;
         c.drop_ok_rate = drop_ok_rate;
         c.seed = 11;
+        firmware(c);
     }));
     let printer = connect(&printer_sim, host(flow));
     let source = gcode(lines);
@@ -81,9 +94,26 @@ async fn five_thousand_lines_with_faults_arrive_exactly_once_send_ahead() {
     stream_exactly_once(5_000, 0.02, 0.002, FlowControl::SendAhead { window: 4 }).await;
 }
 
+#[tokio::test]
+async fn advanced_ok_firmware_with_a_big_buffer() {
+    stream_exactly_once_with(3_000, 0.02, 0.002, FlowControl::SendAhead { window: 16 }, |c| {
+        c.advanced_ok = true;
+        c.buffer = 16;
+    })
+    .await;
+}
+
+#[tokio::test]
+async fn firmware_without_ok_after_resend() {
+    for flow in [FlowControl::PingPong, FlowControl::SendAhead { window: 4 }] {
+        stream_exactly_once_with(2_000, 0.02, 0.002, flow, |c| c.ok_after_resend = false).await;
+    }
+}
+
 /// The acceptance case. About 50 s, nearly all of it waiting out the lost
 /// oks (~100 per run at 150 ms each), so it is ignored by default; CI runs it
-/// with `cargo test --release -p dualtile-marlin --test pty -- --ignored`.
+/// with `cargo test -p dualtile-marlin --test pty -- --ignored` (the dev
+/// profile is fine: the host's CPU is not what takes the time).
 #[tokio::test]
 #[ignore = "100,000 lines twice, ~50 s: run explicitly (see above)"]
 async fn hundred_thousand_lines_at_one_percent_corruption_arrive_exactly_once() {

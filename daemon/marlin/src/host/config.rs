@@ -50,6 +50,11 @@ pub struct HostConfig {
     /// How long to wait, while detecting, for the `ok` after the first
     /// resend. Default 500 ms.
     pub resend_ok_window: Duration,
+    /// After a resend request with several lines in flight, how long the
+    /// link must be quiet before resending, if not every line in flight was
+    /// answered (Marlin flushes its receive buffer on an error, so some never
+    /// are). Default 100 ms.
+    pub resend_settle: Duration,
     /// Line numbers run 1..=this, then `M110 N0` starts them again. Default
     /// (and ceiling) [`crate::job::MAX_LINE_NUMBER`].
     pub line_number_wrap: u32,
@@ -79,6 +84,7 @@ impl Default for HostConfig {
             max_pokes: 3,
             resend_ok: ResendOk::Detect,
             resend_ok_window: Duration::from_millis(500),
+            resend_settle: Duration::from_millis(100),
             line_number_wrap: crate::job::MAX_LINE_NUMBER,
             max_line_bytes: 96,
             history: 1024,
@@ -121,6 +127,7 @@ impl HostConfig {
             ("blocking_timeout", self.blocking_timeout),
             ("resend_ok_window", self.resend_ok_window),
             ("boot_wait", self.boot_wait),
+            ("resend_settle", self.resend_settle),
         ] {
             if d.is_zero() {
                 return Err(ConfigError::ZeroDuration(name));

@@ -130,6 +130,13 @@ struct Sent {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Settle {
+    target: i64,
+    remaining: usize,
+    quiet_until: Instant,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 struct InFlight {
     line: u32,
     blocking: bool,
@@ -180,10 +187,11 @@ pub struct Host {
     trailing_oks: usize,
     /// While detecting [`ResendOk`]: when to stop waiting for the trailing `ok`.
     deciding_until: Option<Instant>,
-    /// In-flight lines that were sent before the last rewind; each may still
-    /// draw a repeated `Resend` for the same line, which is not acted on.
-    doomed: usize,
-    last_rewind: Option<i64>,
+    /// After a rewind with other lines in flight: their repeated requests for
+    /// the same line are still coming (or were flushed by the firmware).
+    settling: Option<Settle>,
+    /// Last line the firmware said it accepted (ADVANCED_OK's `N`), exact.
+    firmware_has: u32,
     /// After a boot message while connecting: when to send M110 again.
     sync_retry: Option<Instant>,
     /// Free command slots from ADVANCED_OK, minus lines sent since.
@@ -237,8 +245,8 @@ impl Host {
             barrier: None,
             trailing_oks: 0,
             deciding_until: None,
-            doomed: 0,
-            last_rewind: None,
+            settling: None,
+            firmware_has: 0,
             sync_retry: None,
             credit: None,
             last_progress: now,
@@ -430,7 +438,8 @@ impl Host {
             let limit = if head.blocking { self.config.blocking_timeout } else { self.config.response_timeout };
             self.last_progress + limit
         });
-        [response, self.deciding_until, self.sync_retry].into_iter().flatten().min()
+        let settle = self.settling.as_ref().map(|s| s.quiet_until);
+        [response, self.deciding_until, self.sync_retry, settle].into_iter().flatten().min()
     }
 
     pub fn handle_timeout(&mut self, now: Instant) {
@@ -442,6 +451,9 @@ impl Host {
             self.in_flight.clear();
             self.last_progress = now;
             self.transmit_line(0);
+        }
+        if self.settling.as_ref().is_some_and(|s| now >= s.quiet_until) {
+            self.settling = None;
         }
         if self.deciding_until.is_some_and(|d| now >= d) {
             // No `ok` came right after the resend request: this firmware sends none.
@@ -470,8 +482,7 @@ impl Host {
         }
         tracing::debug!(pokes = self.pokes, "no answer from the printer; poking with M105");
         self.stats.stalls += 1;
-        self.doomed = 0;
-        self.last_rewind = None;
+        self.settling = None;
         self.last_progress = now;
         if let Some(barrier) = self.barrier.or((self.link == Link::Syncing).then_some(0)) {
             // The M110 itself is the poke: it is harmless to repeat.
@@ -518,7 +529,7 @@ impl Host {
             }
             Reply::Resend(line) => {
                 self.progressed(now);
-                self.resend_requested(line);
+                self.resend_requested(line, now);
             }
             Reply::Error(FirmwareError::LineRejected { message, .. }) => {
                 tracing::debug!(%message, "line rejected by the firmware");
@@ -596,13 +607,12 @@ impl Host {
             // A late ok for a line already presumed lost.
             return;
         };
-        self.doomed = 0;
-        self.last_rewind = None;
         let mut line = head.line;
         if let Some(n) = reported.and_then(|n| u32::try_from(n).ok()) {
             // ADVANCED_OK names the firmware's last accepted line: trust it.
             if n >= self.history.front().map_or(0, |s| s.line) && n < self.next_line {
                 line = n;
+                self.firmware_has = self.firmware_has.max(n);
             }
         }
         if self.barrier == Some(head.line) || (self.link == Link::Syncing && head.line == 0) {
@@ -642,6 +652,7 @@ impl Host {
 
     fn restart_numbering(&mut self) {
         self.barrier = None;
+        self.firmware_has = 0;
         self.history.clear();
         self.next_line = 1;
         self.cursor = 1;
@@ -649,14 +660,24 @@ impl Host {
         self.in_flight.clear();
     }
 
-    fn resend_requested(&mut self, requested: i64) {
+    fn resend_requested(&mut self, requested: i64, now: Instant) {
         if self.resend_ok == ResendOk::Expected {
             self.trailing_oks += 1;
         }
-        if self.doomed > 0 && self.last_rewind == Some(requested) {
-            // The firmware answers each line that was already on its way with
-            // the same request; one rewind serves them all.
-            self.doomed -= 1;
+        if let Some(settle) = self.settling.as_mut() {
+            if settle.target == requested {
+                // The firmware answers each line that was already on its way
+                // with the same request; one rewind serves them all.
+                settle.remaining = settle.remaining.saturating_sub(1);
+                settle.quiet_until = now + self.config.resend_settle;
+                if settle.remaining == 0 {
+                    self.settling = None;
+                }
+                return;
+            }
+        }
+        if u32::try_from(requested).is_ok_and(|r| r <= self.firmware_has) {
+            // A request the firmware has since moved past (it said so with ADVANCED_OK).
             return;
         }
         self.events.push_back(Event::ResendRequested(requested));
@@ -674,11 +695,19 @@ impl Host {
             self.die(Failure::ResendOutOfRange { requested, oldest, newest: self.next_line.saturating_sub(1) });
             return;
         };
-        self.doomed = self.in_flight.len().saturating_sub(1);
+        // Lines after the rejected one are refused too, or flushed by the
+        // firmware with its receive buffer. Resending before they are all
+        // accounted for would feed the flush, so wait until their repeated
+        // requests have come or the link has been quiet for a moment.
+        let others = self.in_flight.len().saturating_sub(1);
+        self.settling = (others > 0).then(|| Settle {
+            target: requested,
+            remaining: others,
+            quiet_until: now + self.config.resend_settle,
+        });
         self.in_flight.clear();
         self.credit = None;
         self.cursor = target;
-        self.last_rewind = Some(requested);
         if self.resend_ok == ResendOk::Detect {
             self.deciding_until = Some(self.last_progress + self.config.resend_ok_window);
         }
@@ -743,7 +772,11 @@ impl Host {
 
     /// Sends what the window allows.
     fn pump(&mut self, now: Instant) {
-        if self.link != Link::Ready || self.barrier.is_some() || self.deciding_until.is_some() {
+        if self.link != Link::Ready
+            || self.barrier.is_some()
+            || self.deciding_until.is_some()
+            || self.settling.is_some()
+        {
             return;
         }
         if self.in_flight.is_empty() {

@@ -128,21 +128,54 @@ fn resend_with_several_lines_in_flight_rewinds_once() {
     s.reply("Error:checksum mismatch, Last Line: 1");
     s.reply("Resend: 2");
     s.reply("ok");
-    let resent = s.sent_lines();
-    assert_eq!(numbers(&resent), [2, 3, 4, 5], "rewinds to 2 and fills the window again");
-    assert_eq!(resent[0].1, "G1 X2");
+    assert!(s.sent().is_empty(), "waits for the lines already on their way to be refused");
     for _ in 0..3 {
         s.reply("Error:Line Number is not Last Line Number+1, Last Line: 1");
         s.reply("Resend: 2");
         s.reply("ok");
     }
-    assert!(s.sent().is_empty(), "repeated requests for the same line do not rewind again");
+    let resent = s.sent_lines();
+    assert_eq!(numbers(&resent), [2, 3, 4, 5], "one rewind to 2, the window filled again");
+    assert_eq!(resent[0].1, "G1 X2");
+    assert_eq!(s.host.stats().resends, 1);
     for _ in 0..4 {
         s.reply("ok");
     }
     assert_eq!(numbers(&s.sent_lines()), [6]);
     s.reply("ok");
     assert!(s.events().contains(&Event::PrintFinished));
+}
+
+#[test]
+fn lines_flushed_by_the_firmware_do_not_hold_up_the_resend() {
+    let mut s = Script::connected(HostConfig {
+        flow: FlowControl::SendAhead { window: 3 },
+        resend_ok: ResendOk::Expected,
+        ..quiet()
+    });
+    s.job(&["G1 X1", "G1 X2", "G1 X3", "G1 X4"]);
+    assert_eq!(numbers(&s.sent_lines()), [1, 2, 3]);
+    // Marlin flushed lines 2 and 3 with its receive buffer: no more requests come.
+    s.reply("Error:checksum mismatch, Last Line: 0");
+    s.reply("Resend: 1");
+    s.reply("ok");
+    s.wait(ms(99));
+    assert!(s.sent().is_empty());
+    s.wait(ms(2));
+    assert_eq!(numbers(&s.sent_lines()), [1, 2, 3]);
+}
+
+#[test]
+fn stale_requests_are_ignored_once_advanced_ok_says_the_firmware_moved_on() {
+    let mut s = Script::connected(HostConfig { flow: FlowControl::SendAhead { window: 2 }, ..quiet() });
+    s.job(&["G1 X1", "G1 X2", "G1 X3", "G1 X4"]);
+    assert_eq!(numbers(&s.sent_lines()), [1, 2]);
+    s.reply("ok N2 P15 B3");
+    s.reply("ok N2 P15 B3");
+    assert_eq!(numbers(&s.sent_lines()), [3, 4]);
+    s.reply("Resend: 2");
+    assert!(s.sent().is_empty(), "line 2 is known to be accepted");
+    assert_eq!(s.host.stats().resends, 0);
 }
 
 #[test]
@@ -155,11 +188,11 @@ fn resend_without_trailing_ok_is_detected_and_does_not_stall() {
     // Detecting: nothing is sent until the next line tells whether an ok follows.
     assert!(s.sent().is_empty());
     s.reply("Error:Line Number is not Last Line Number+1, Last Line: 0");
-    assert_eq!(numbers(&s.sent_lines()), [1, 2, 3], "no ok after the resend: resend at once");
     s.reply("Resend: 1");
+    assert!(s.sent().is_empty(), "no ok after the resend: learned; one repeat still due");
     s.reply("Error:Line Number is not Last Line Number+1, Last Line: 0");
     s.reply("Resend: 1");
-    assert!(s.sent().is_empty());
+    assert_eq!(numbers(&s.sent_lines()), [1, 2, 3], "every line in flight accounted for: resend at once");
     for _ in 0..3 {
         s.reply("ok");
     }
@@ -636,4 +669,24 @@ mod fuzz {
             }
         }
     }
+}
+
+#[test]
+fn a_big_window_with_advanced_ok_does_not_storm() {
+    let gcode = (0..3000).map(|i| format!("G1 X{} Y{}", i % 200, i / 200)).collect::<Vec<_>>().join("\n");
+    let host = HostConfig { flow: FlowControl::SendAhead { window: 16 }, response_timeout: ms(150), ..quiet() };
+    let sim = SimConfig {
+        corrupt_rate: 0.02,
+        drop_ok_rate: 0.002,
+        advanced_ok: true,
+        buffer: 16,
+        seed: 11,
+        ..SimConfig::default()
+    };
+    let (events, executed, stats) = lockstep(host, sim, &gcode, Duration::from_secs(120));
+    assert!(events.contains(&Event::PrintFinished));
+    assert_eq!(job_lines(&executed), gcode.lines().collect::<Vec<_>>());
+    // Each rewind resends at most a window's worth: repeats of one request
+    // must not each rewind again.
+    assert!(stats.transmitted < 3000 + 17 * stats.resends + 100, "{stats:?}");
 }
