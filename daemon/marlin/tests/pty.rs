@@ -110,12 +110,13 @@ async fn firmware_without_ok_after_resend() {
     }
 }
 
-/// The acceptance case. About 50 s, nearly all of it waiting out the lost
-/// oks (~100 per run at 150 ms each), so it is ignored by default; CI runs it
+/// The acceptance case. About 80 s, nearly all of it waiting out the lost
+/// oks (~100 per run at 150 ms each) and settling after resends, so it is
+/// ignored by default; CI runs it
 /// with `cargo test -p dualtile-marlin --test pty -- --ignored` (the dev
 /// profile is fine: the host's CPU is not what takes the time).
 #[tokio::test]
-#[ignore = "100,000 lines twice, ~50 s: run explicitly (see above)"]
+#[ignore = "100,000 lines twice, ~80 s: run explicitly (see above)"]
 async fn hundred_thousand_lines_at_one_percent_corruption_arrive_exactly_once() {
     stream_exactly_once(100_000, 0.01, 0.001, FlowControl::PingPong).await;
     stream_exactly_once(100_000, 0.01, 0.001, FlowControl::SendAhead { window: 4 }).await;

@@ -283,7 +283,8 @@ impl Host {
         self.temperatures.as_ref()
     }
 
-    /// Whether the print, if any, has nothing left to send or acknowledge.
+    /// The running print's state; `None` when no print is running (it
+    /// finished, was cancelled, or never started).
     pub fn job_state(&self) -> Option<JobState> {
         self.run.as_ref().map(|r| r.state)
     }
