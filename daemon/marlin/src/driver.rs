@@ -37,6 +37,10 @@ pub struct Telemetry {
     pub progress: Option<Progress>,
     pub failure: Option<Failure>,
     pub stats: Stats,
+    /// Prints finished and cancelled since the port was opened, so a
+    /// subscriber that lagged behind the events can still tell how one ended.
+    pub prints_finished: u64,
+    pub prints_cancelled: u64,
 }
 
 /// Talks to the printer task.
@@ -168,7 +172,10 @@ async fn run(
         if !out.is_empty() && write.send(out).is_err() {
             host.disconnected("the writer thread ended");
         }
+        let (mut finished, mut cancelled) = (0, 0);
         while let Some(event) = host.poll_event() {
+            finished += u64::from(event == Event::PrintFinished);
+            cancelled += u64::from(event == Event::PrintCancelled);
             if let Event::Failed(f) = &event {
                 tracing::warn!("printer: {f}");
                 tracing::info!("last serial traffic before the failure:\n{}", traffic.dump());
@@ -182,6 +189,8 @@ async fn run(
             t.progress = host.progress(now);
             t.failure = host.failure().cloned();
             t.stats = host.stats();
+            t.prints_finished += finished;
+            t.prints_cancelled += cancelled;
         });
         if closing || host.failure().is_some() {
             break;
@@ -309,6 +318,10 @@ pub async fn print(
     }
     let lines = job.len();
     let started = Instant::now();
+    let (finished_before, cancelled_before) = {
+        let t = telemetry.borrow();
+        (t.prints_finished, t.prints_cancelled)
+    };
     printer.request(Command::Print(job)).await.map_err(PrintError::Refused)?;
     let mut last_report: Option<Instant> = None;
     loop {
@@ -317,7 +330,20 @@ pub async fn print(
                 Ok(Event::PrintFinished) => break,
                 Ok(Event::PrintCancelled) => return Err(PrintError::Cancelled),
                 Ok(Event::Failed(f)) => return Err(f.into()),
-                Ok(_) | Err(broadcast::error::RecvError::Lagged(_)) => {}
+                Ok(_) => {}
+                Err(broadcast::error::RecvError::Lagged(_)) => {
+                    // Missed events: the counters and the failure say how it ended.
+                    let t = telemetry.borrow().clone();
+                    if t.prints_finished > finished_before {
+                        break;
+                    }
+                    if t.prints_cancelled > cancelled_before {
+                        return Err(PrintError::Cancelled);
+                    }
+                    if let Some(f) = t.failure {
+                        return Err(f.into());
+                    }
+                }
                 Err(broadcast::error::RecvError::Closed) => {
                     let failure = telemetry.borrow().failure.clone();
                     return Err(failure.unwrap_or_else(|| Failure::Disconnected("the printer task has ended".into())).into());
@@ -327,6 +353,16 @@ pub async fn print(
                 if changed.is_err() {
                     let failure = telemetry.borrow().failure.clone();
                     return Err(failure.unwrap_or_else(|| Failure::Disconnected("the printer task has ended".into())).into());
+                }
+                let (finished, cancelled) = {
+                    let t = telemetry.borrow();
+                    (t.prints_finished, t.prints_cancelled)
+                };
+                if finished > finished_before {
+                    break;
+                }
+                if cancelled > cancelled_before {
+                    return Err(PrintError::Cancelled);
                 }
                 if last_report.is_none_or(|t| t.elapsed() >= report_every) {
                     if let Some(p) = telemetry.borrow_and_update().progress.clone() {
