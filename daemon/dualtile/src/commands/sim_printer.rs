@@ -20,6 +20,9 @@ pub struct SimPrinterArgs {
     /// Command buffer size (Marlin's BUFSIZE).
     #[arg(long, default_value_t = 4)]
     pub buffer: usize,
+    /// Longest line kept (Marlin's MAX_CMD_SIZE); longer ones are truncated.
+    #[arg(long, default_value_t = 96)]
+    pub max_line_bytes: usize,
     /// Answer `ok N<line> P<planner> B<buffer>` (ADVANCED_OK).
     #[arg(long)]
     pub advanced_ok: bool,
@@ -50,6 +53,7 @@ pub fn run(args: &SimPrinterArgs) -> Result<(), Failure> {
     let mut config = SimConfig::default();
     config.buffer = args.buffer;
     config.advanced_ok = args.advanced_ok;
+    config.max_line_bytes = args.max_line_bytes;
     config.ok_after_resend = !args.no_ok_after_resend;
     config.time_scale = args.time_scale;
     config.corrupt_rate = args.corrupt_rate;
