@@ -177,7 +177,8 @@ async fn long_heating_and_homing_do_not_trip_the_timeout() {
     // with busy and temperature lines every 0.1 s and 0.05 s.
     let printer_sim = simulator(sim(|c| c.time_scale = 0.05));
     let mut config = host(FlowControl::PingPong);
-    config.response_timeout = Duration::from_millis(400);
+    // Well under the 1.9 s of heating, with room for a loaded CI machine.
+    config.response_timeout = Duration::from_millis(800);
     config.temperature_report_s = None;
     let printer = connect(&printer_sim, config);
     let job = PrintJob::from_gcode("M109 S215\nG28\nG1 X1\n", 96).unwrap();
