@@ -126,3 +126,35 @@ fn bad_input_is_a_user_error() {
     let output = stream(&file, &missing, &["--profile", "prusa-sl1s"]);
     assert!(String::from_utf8_lossy(&output.stderr).contains("not an FDM printer"));
 }
+
+#[test]
+fn ctrl_c_cancels_with_the_profiles_cancel_gcode() {
+    let dir = tempfile::tempdir().unwrap();
+    let (file, _) = write_gcode(dir.path(), 200_000);
+    let sim = Sim::start(dir.path(), &[]);
+    let child = dualtile()
+        .arg("stream")
+        .arg(&file)
+        .arg("--port")
+        .arg(&sim.link)
+        .args(["--profile", "prusa-mk3s"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait until printing is under way, then interrupt as a terminal would.
+    let deadline = Instant::now() + Duration::from_secs(10);
+    while sim.executed().iter().filter(|(_, c)| c.starts_with("G1 X")).count() < 50 {
+        assert!(Instant::now() < deadline, "the print never started");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let status = Command::new("kill").arg("-INT").arg(child.id().to_string()).status().unwrap();
+    assert!(status.success());
+    let output = child.wait_with_output().unwrap();
+    assert_eq!(output.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&output.stderr).contains("cancelled"));
+    let executed: Vec<String> = sim.executed().into_iter().map(|(_, c)| c).collect();
+    let tail: Vec<&str> = executed.iter().rev().take(7).rev().map(String::as_str).collect();
+    assert_eq!(tail, ["M104 S0", "M140 S0", "M107", "G91", "G1 Z10 F720", "G90", "M84"], "the profile's cancel G-code");
+    assert!(executed.len() < 200_000);
+}
