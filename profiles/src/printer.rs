@@ -34,9 +34,6 @@ pub struct Firmware {
     pub baud_rate: u32,
     /// Marlin's BUFSIZE: commands the firmware queues before it stops answering `ok`.
     pub command_buffer_lines: u32,
-    /// Whether the firmware sends ADVANCED_OK (`ok N.. P.. B..`).
-    #[serde(default)]
-    pub advanced_ok: bool,
     /// Marlin's MAX_CMD_SIZE: longer framed lines are truncated by the firmware.
     pub max_line_bytes: u32,
 }
