@@ -25,6 +25,10 @@ pub enum Command {
     Tile(crate::commands::tile::TileArgs),
     /// Rank library shapes as the best hollow partner for PRIMARY and tile the best few.
     Suggest(crate::commands::tile::SuggestArgs),
+    /// Stream a G-code file to a Marlin printer over serial.
+    Stream(crate::commands::stream::StreamArgs),
+    /// Run a simulated Marlin printer on a pseudo-terminal.
+    SimPrinter(crate::commands::sim_printer::SimPrinterArgs),
 }
 
 #[derive(Debug, Subcommand)]

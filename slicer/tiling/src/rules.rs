@@ -209,6 +209,16 @@ impl Layout {
         if !t2.is_simple() {
             return Err(Invalid::HollowNotSimple);
         }
+        // The placed copies are what gets emitted; a mirrored copy of a tile
+        // with a near-cusp can round into a touching one, so check them as placed.
+        for g in &self.period[1..] {
+            if !t1.transformed(*g).is_simple() {
+                return Err(Invalid::SolidNotSimple);
+            }
+            if !t2.transformed(*g).is_simple() {
+                return Err(Invalid::HollowNotSimple);
+            }
+        }
         Ok((t1, t2))
     }
 
