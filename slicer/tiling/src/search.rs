@@ -1,0 +1,398 @@
+//! The search over four-point choices × rules (Liu §4.2), and library
+//! suggestions. Everything is deterministic: no randomness is used, parallel
+//! results are sorted by (score, enumeration index) before they are cut.
+use dualtile_geom::{Point, Polygon};
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::candidates::candidate_vertices;
+use crate::morph::{Coupled, MorphOptions, morph};
+use crate::rules::{Layout, Rule, nearest_parallelogram, pin_arcs, split_arcs};
+use crate::shape::Shape;
+use crate::tar::{DswOptions, Tar, dsw};
+
+/// Search options, with the defaults the CLI uses.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct SearchOptions {
+    /// Rules tried (default all four).
+    pub rules: Vec<Rule>,
+    /// Candidate tiling vertices on S1 (default 20: 4845 four-point choices).
+    pub candidates: usize,
+    /// Schemes per rule kept after TAR matching for the full morph (default 4).
+    pub shortlist_per_rule: usize,
+    /// A rotation scheme's four points may be this far (share of S1's bounding
+    /// box diagonal) from a parallelogram; they are then moved onto the
+    /// nearest one (default 0.06).
+    pub parallelogram_tolerance: f64,
+    /// Every arc must hold at least this share of S1's contour (default 0.06).
+    pub min_arc_share: f64,
+    /// The hollow's area must be within this factor of S1's (default 4).
+    pub max_area_ratio: f64,
+    /// Isoperimetric-quotient fast reject in `suggest`: schemes whose hollow's
+    /// quotient differs from S2's by more than this are not matched (default 0.2).
+    pub iq_reject: f64,
+    /// Also try every choice with its vertices pushed outwards by each of
+    /// these shares of S1's bounding-box diagonal (default 0.03; adding 0.06
+    /// measured 3x the schemes, twice the time and no lower E on the shipped pairs).
+    pub spikes: Vec<f64>,
+    /// Also try S2 mirrored (default true).
+    pub mirror: bool,
+    /// Morph options (λ, weights, sample counts).
+    pub morph: MorphOptions,
+}
+
+impl Default for SearchOptions {
+    fn default() -> Self {
+        Self {
+            rules: Rule::ALL.to_vec(),
+            candidates: 20,
+            shortlist_per_rule: 4,
+            parallelogram_tolerance: 0.06,
+            min_arc_share: 0.06,
+            max_area_ratio: 4.0,
+            iq_reject: 0.2,
+            spikes: vec![0.03],
+            mirror: true,
+            morph: MorphOptions::default(),
+        }
+    }
+}
+
+/// Why no tiling could be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SearchError {
+    #[error("{option} must be {expected}, got {got}")]
+    BadOption { option: &'static str, expected: &'static str, got: String },
+    #[error(
+        "no choice of four tiling vertices on `{shape}` gives non-overlapping copies under the rule(s) {rules}; try \
+         another rule or a shape with deeper concavities"
+    )]
+    NoValidScheme { shape: String, rules: String },
+    #[error("no library shape could be coupled with `{shape}`")]
+    NoSuggestion { shape: String },
+}
+
+impl SearchOptions {
+    pub fn validate(&self) -> Result<(), SearchError> {
+        let bad = |option, expected, got: String| Err(SearchError::BadOption { option, expected, got });
+        if !(0.0..=1.0).contains(&self.morph.lambda) {
+            return bad("lambda", "between 0 and 1", self.morph.lambda.to_string());
+        }
+        if self.rules.is_empty() {
+            return bad("rules", "at least one rule", "none".into());
+        }
+        if self.candidates < 4 {
+            return bad("candidates", "at least 4", self.candidates.to_string());
+        }
+        Ok(())
+    }
+}
+
+/// The four vertices moved `spike` mm outwards along the contour's normal,
+/// the arcs bent over `window` samples to follow. A smooth point is a
+/// 180° corner, and two copies meeting there overlap unless their tangents
+/// are exactly parallel; a slight spike gives them room to meet.
+fn spiked(outline: &Polygon, idx: [usize; 4], spike: f64, window: usize) -> ([Point; 4], [Vec<Point>; 4]) {
+    let pts = outline.points();
+    let n = pts.len();
+    let raw = split_arcs(outline, idx);
+    if spike <= 0.0 {
+        return (idx.map(|i| pts[i]), raw);
+    }
+    let offset = |i: usize| {
+        let t = pts[(i + 1) % n] - pts[(i + n - 1) % n];
+        // Outward normal of a counter-clockwise ring.
+        Point::new(t.y, -t.x).normalize_or_zero() * spike
+    };
+    let d = idx.map(offset);
+    let arcs = std::array::from_fn(|k| {
+        let arc = &raw[k];
+        let m = arc.len();
+        let w = window.min(m / 2).max(1) as f64;
+        arc.iter()
+            .enumerate()
+            .map(|(j, p)| {
+                let from_start = (1.0 - j as f64 / w).max(0.0);
+                let from_end = (1.0 - (m - 1 - j) as f64 / w).max(0.0);
+                *p + d[k] * from_start + d[(k + 1) % 4] * from_end
+            })
+            .collect()
+    });
+    (std::array::from_fn(|k| pts[idx[k]] + d[k]), arcs)
+}
+
+/// A valid placement of S1: four vertex indices and a rule.
+#[derive(Debug, Clone)]
+pub struct Scheme {
+    pub rule: Rule,
+    pub indices: [usize; 4],
+    pub layout: Layout,
+    /// S1's arcs with their ends on the layout's vertices.
+    pub arcs: [Vec<Point>; 4],
+    /// The hollow M between the copies.
+    pub hollow: Polygon,
+    tar: Tar,
+    iq: f64,
+}
+
+/// Every valid scheme for S1, in enumeration order (candidate quadruples in
+/// lexicographic order, rules in the order given).
+pub fn schemes(s1: &Shape, options: &SearchOptions) -> Vec<Scheme> {
+    let outline = &s1.outline;
+    let n = outline.len();
+    let cand = candidate_vertices(outline, options.candidates);
+    let min_gap = ((n as f64 * options.min_arc_share).ceil() as usize).max(2);
+    let diag = outline.bbox().diagonal();
+    let mut quads = Vec::new();
+    let c = cand.len();
+    for i in 0..c {
+        for j in i + 1..c {
+            for k in j + 1..c {
+                for l in k + 1..c {
+                    let idx = [cand[i], cand[j], cand[k], cand[l]];
+                    let gaps_ok = (0..4).all(|q| (idx[(q + 1) % 4] + n - idx[q]) % n >= min_gap);
+                    if gaps_ok {
+                        quads.push(idx);
+                    }
+                }
+            }
+        }
+    }
+    let spikes: Vec<f64> =
+        std::iter::once(0.0).chain(options.spikes.iter().filter(|s| **s > 0.0).map(|s| s * diag)).collect();
+    let mut jobs: Vec<([usize; 4], Rule, f64)> = Vec::with_capacity(quads.len() * options.rules.len() * spikes.len());
+    for q in &quads {
+        for r in &options.rules {
+            for d in &spikes {
+                jobs.push((*q, *r, *d));
+            }
+        }
+    }
+    // Most choices fail; find them on a coarse ring (every fourth sample
+    // plus the candidates themselves), then confirm survivors at full resolution.
+    let mut coarse_idx: Vec<usize> = (0..n).step_by(COARSE_STRIDE).chain(cand.iter().copied()).collect();
+    coarse_idx.sort_unstable();
+    coarse_idx.dedup();
+    let coarse = Polygon::from_points_unchecked(coarse_idx.iter().map(|&i| outline.points()[i]).collect());
+    let to_coarse = |i: usize| coarse_idx.binary_search(&i).expect("candidates are in the coarse ring");
+    let coarse_window = (min_gap / 2).div_ceil(COARSE_STRIDE);
+    let match_n = options.morph.match_points;
+    jobs.par_iter()
+        .filter(|&&(idx, rule, spike)| {
+            build(&coarse, idx.map(to_coarse), rule, spike, coarse_window, options.parallelogram_tolerance * diag)
+                .is_some()
+        })
+        .filter_map(|&(idx, rule, spike)| {
+            let (layout, arcs, hollow) =
+                build(outline, idx, rule, spike, min_gap / 2, options.parallelogram_tolerance * diag)?;
+            let ratio = hollow.area() / s1.area();
+            if ratio > options.max_area_ratio || ratio < 1.0 / options.max_area_ratio {
+                return None;
+            }
+            let tar = Tar::of(&hollow, match_n);
+            let iq = hollow.compactness();
+            Some(Scheme { rule, indices: idx, layout, arcs, hollow, tar, iq })
+        })
+        .collect()
+}
+
+/// Stride of the coarse ring the enumeration pre-checks on.
+const COARSE_STRIDE: usize = 4;
+
+fn build(
+    outline: &Polygon,
+    idx: [usize; 4],
+    rule: Rule,
+    spike: f64,
+    window: usize,
+    parallelogram_tolerance: f64,
+) -> Option<(Layout, [Vec<Point>; 4], Polygon)> {
+    let (v, raw) = spiked(outline, idx, spike, window);
+    let (vertices, arcs) = if rule == Rule::Rotation {
+        let p = nearest_parallelogram(v);
+        if (0..4).any(|q| p[q].distance(v[q]) > parallelogram_tolerance) {
+            return None;
+        }
+        (p, pin_arcs(&raw, p))
+    } else {
+        (v, raw)
+    };
+    let layout = Layout::new(rule, vertices)?;
+    let (_, hollow) = layout.couple(&arcs).ok()?;
+    Some((layout, arcs, hollow))
+}
+
+/// One finished tiling scheme.
+#[derive(Debug, Clone)]
+pub struct Candidate {
+    pub scheme: Scheme,
+    pub coupled: Coupled,
+    /// TAR/DSW cost of matching S2 to the uncoupled hollow M.
+    pub match_cost: f64,
+    /// Whether S2 was used mirrored (its fidelity is then to the mirror image).
+    pub mirrored: bool,
+}
+
+fn shortlist(
+    schemes: &[Scheme],
+    s2_tar: &Tar,
+    s2_iq: Option<(f64, f64)>,
+    per_rule: usize,
+    rules: &[Rule],
+) -> Vec<(f64, usize)> {
+    let mut scored: Vec<(f64, usize)> = schemes
+        .par_iter()
+        .enumerate()
+        .filter(|(_, s)| s2_iq.is_none_or(|(iq, tol)| (s.iq - iq).abs() <= tol))
+        .map(|(i, s)| (dsw(&s.tar, s2_tar, &DswOptions::default()).cost, i))
+        .collect();
+    scored.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    // The best few of every rule, so that each rule gets its chance at the morph.
+    let mut out = Vec::new();
+    for rule in rules {
+        out.extend(scored.iter().filter(|(_, i)| schemes[*i].rule == *rule).take(per_rule).copied());
+    }
+    out
+}
+
+fn finish(
+    schemes: &[Scheme],
+    picks: &[(f64, usize)],
+    s1: &Shape,
+    s2: &Shape,
+    options: &SearchOptions,
+) -> Vec<Candidate> {
+    let mut done: Vec<(usize, Candidate)> = picks
+        .par_iter()
+        .filter_map(|&(cost, i)| {
+            let scheme = &schemes[i];
+            let coupled = morph(&scheme.layout, &scheme.arcs, s1, s2, &options.morph)?;
+            Some((i, Candidate { scheme: scheme.clone(), coupled, match_cost: cost, mirrored: false }))
+        })
+        .collect();
+    done.sort_by(|a, b| a.1.coupled.energy.total_cmp(&b.1.coupled.energy).then(a.0.cmp(&b.0)));
+    done.into_iter().map(|(_, c)| c).collect()
+}
+
+/// S2 as given, and (if allowed) mirrored: a dog facing the other way is
+/// still a dog, and the flip rules mirror half the hollows anyway.
+fn variants(s2: &Shape, mirror: bool) -> Vec<(bool, Shape)> {
+    let mut out = vec![(false, s2.clone())];
+    if mirror {
+        let flip = dualtile_geom::DAffine2::from_scale(Point::new(-1.0, 1.0));
+        out.push((true, Shape { name: s2.name.clone(), outline: s2.outline.transformed(flip) }));
+    }
+    out
+}
+
+fn rule_names(rules: &[Rule]) -> String {
+    rules.iter().map(|r| r.name()).collect::<Vec<_>>().join(", ")
+}
+
+/// The best `top_k` tilings of S1 (solid) with S2 (hollow), best first.
+pub fn tile(s1: &Shape, s2: &Shape, top_k: usize, options: &SearchOptions) -> Result<Vec<Candidate>, SearchError> {
+    options.validate()?;
+    let all = schemes(s1, options);
+    let no_scheme = || SearchError::NoValidScheme { shape: s1.name.clone(), rules: rule_names(&options.rules) };
+    if all.is_empty() {
+        return Err(no_scheme());
+    }
+    let per_rule = options.shortlist_per_rule.max(top_k.div_ceil(options.rules.len()));
+    let mut done = Vec::new();
+    for (mirrored, s2) in variants(s2, options.mirror) {
+        let s2_tar = Tar::of(&s2.outline, options.morph.match_points);
+        let picks = shortlist(&all, &s2_tar, None, per_rule, &options.rules);
+        done.extend(finish(&all, &picks, s1, &s2, options).into_iter().map(|c| Candidate { mirrored, ..c }));
+    }
+    // Stable: ties keep the unmirrored, lower-index scheme first.
+    done.sort_by(|a, b| a.coupled.energy.total_cmp(&b.coupled.energy));
+    if done.is_empty() {
+        return Err(no_scheme());
+    }
+    done.truncate(top_k.max(1));
+    Ok(done)
+}
+
+/// A library shape ranked as S2 for a given S1.
+#[derive(Debug, Clone)]
+pub struct Suggestion {
+    pub shape: Shape,
+    /// Liu's E of the best tiling found with it.
+    pub energy: f64,
+    pub best: Candidate,
+}
+
+/// Scores of a suggestion, for suggestions.json.
+#[derive(Debug, Clone, Serialize)]
+pub struct SuggestionScore {
+    pub rank: usize,
+    pub name: String,
+    pub energy: f64,
+    pub match_cost: f64,
+    pub rule: Rule,
+    pub fidelity_solid: f64,
+    pub fidelity_hollow: f64,
+}
+
+/// Ranks `library` as the second shape for S1 (Liu Fig. 8): the schemes of
+/// S1 are enumerated once; each library shape is matched only against
+/// hollows whose isoperimetric quotient is close to its own (the fast
+/// reject), its best few schemes are scored with S1 kept as it is (w = 1,
+/// one energy evaluation each), and the best `refine` shapes are then
+/// re-searched with the full morph and re-ranked among themselves.
+pub fn suggest(
+    s1: &Shape,
+    library: &[Shape],
+    refine: usize,
+    options: &SearchOptions,
+) -> Result<Vec<Suggestion>, SearchError> {
+    options.validate()?;
+    let all = schemes(s1, options);
+    if all.is_empty() {
+        return Err(SearchError::NoValidScheme { shape: s1.name.clone(), rules: rule_names(&options.rules) });
+    }
+    let mut quick = options.clone();
+    quick.morph.weights = vec![1.0];
+    quick.morph.arc_sweeps = 0;
+    // Mirrors double the matching work; only the shapes that get refined try them.
+    quick.mirror = false;
+    let per_rule = options.shortlist_per_rule.div_ceil(2).max(1);
+    let rank = |opts: &SearchOptions, s2: &Shape, per_rule: usize| -> Option<Candidate> {
+        let iq = Some((s2.outline.compactness(), opts.iq_reject));
+        variants(s2, opts.mirror)
+            .into_iter()
+            .filter_map(|(mirrored, s2)| {
+                let s2_tar = Tar::of(&s2.outline, opts.morph.match_points);
+                let picks = shortlist(&all, &s2_tar, iq, per_rule, &opts.rules);
+                finish(&all, &picks, s1, &s2, opts).into_iter().next().map(|c| Candidate { mirrored, ..c })
+            })
+            .min_by(|a, b| a.coupled.energy.total_cmp(&b.coupled.energy))
+    };
+    let mut ranked: Vec<(usize, Suggestion)> = library
+        .iter()
+        .enumerate()
+        .filter(|(_, s2)| s2.name != s1.name)
+        .filter_map(|(li, s2)| {
+            let best = rank(&quick, s2, per_rule)?;
+            Some((li, Suggestion { shape: s2.clone(), energy: best.coupled.energy, best }))
+        })
+        .collect();
+    if ranked.is_empty() {
+        return Err(SearchError::NoSuggestion { shape: s1.name.clone() });
+    }
+    let order =
+        |a: &(usize, Suggestion), b: &(usize, Suggestion)| a.1.energy.total_cmp(&b.1.energy).then(a.0.cmp(&b.0));
+    ranked.sort_by(order);
+    let refine = refine.min(ranked.len());
+    for (_, s) in &mut ranked[..refine] {
+        if let Some(best) = rank(options, &s.shape, options.shortlist_per_rule) {
+            if best.coupled.energy <= s.energy {
+                s.energy = best.coupled.energy;
+                s.best = best;
+            }
+        }
+    }
+    ranked[..refine].sort_by(order);
+    Ok(ranked.into_iter().map(|(_, s)| s).collect())
+}
