@@ -1,0 +1,17 @@
+//! The maker-space job queue: what a job is ([`spec`]), the states it moves
+//! through ([`state`]), and a store that makes every accepted job and every
+//! state change durable before anyone is told about it ([`store`]).
+//!
+//! The store is synchronous (rusqlite); the daemon calls it from blocking
+//! threads so the async runtime never waits on the disk.
+pub mod artifacts;
+pub mod spec;
+pub mod state;
+pub mod store;
+pub mod users;
+
+pub use artifacts::{ArtifactError, Artifacts, check_file_name};
+pub use spec::{DesignSpec, FieldError, JobSpec, PrintSpec, SpecErrors, Target, TargetKind};
+pub use state::{JobState, TransitionError};
+pub use store::{Job, JobFilter, NewJob, Store, StoreError};
+pub use users::{ApiKey, User};

@@ -1,0 +1,457 @@
+//! Job specs as data. A spec arrives as TOML or JSON text, is decoded with
+//! unknown fields refused, then checked field by field; every problem is
+//! reported with the dotted path of the field it concerns.
+use std::collections::BTreeMap;
+use std::fmt;
+
+use serde::{Deserialize, Serialize};
+
+/// Most copies one job may ask for: a typo (`copies = 1000`) should be an
+/// error, not a week of printing.
+pub const MAX_COPIES: u32 = 100;
+/// Longest job name we accept; names are shown in lists and logs.
+pub const MAX_NAME_CHARS: usize = 120;
+
+/// Pipeline stages a design job may carry options for.
+pub const STAGES: [&str; 7] = ["tiling", "shell", "fem", "slice", "gcode", "sla", "laser"];
+
+/// One problem with one field (`field` is a dotted path such as
+/// `target.primitive.size_mm`, or empty for the document as a whole).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct FieldError {
+    pub field: String,
+    pub message: String,
+}
+
+impl FieldError {
+    pub fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
+        Self { field: field.into(), message: message.into() }
+    }
+}
+
+impl fmt::Display for FieldError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.field.is_empty() { f.write_str(&self.message) } else { write!(f, "{}: {}", self.field, self.message) }
+    }
+}
+
+/// Every problem found in one spec.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub struct SpecErrors(pub Vec<FieldError>);
+
+impl fmt::Display for SpecErrors {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (i, e) in self.0.iter().enumerate() {
+            if i > 0 {
+                f.write_str("\n")?;
+            }
+            write!(f, "{e}")?;
+        }
+        Ok(())
+    }
+}
+
+/// A job: compute something from shapes, or print a G-code file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum JobSpec {
+    Design(DesignSpec),
+    Print(PrintSpec),
+}
+
+/// What to make from which shapes, for which machine.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DesignSpec {
+    pub name: String,
+    /// One or two shapes: a shape-library name, or the file name of a shape
+    /// uploaded with the job (`file:camel.svg`). With one shape the tiling
+    /// stage suggests the second from the library.
+    pub shapes: Vec<String>,
+    pub target: Target,
+    /// Machine profile name (`prusa-mk3s`, `generic-co2-40w`, …).
+    pub profile: String,
+    pub material: String,
+    /// Send the result to a printer once computed.
+    #[serde(default)]
+    pub print: bool,
+    /// A printer of the farm by name; default any idle compatible printer.
+    #[serde(default)]
+    pub printer: Option<String>,
+    #[serde(default = "one")]
+    pub copies: u32,
+    #[serde(default)]
+    pub priority: i32,
+    /// Options per stage (`options.tiling`, `options.slice`, …), passed to
+    /// the stage, which validates its own section.
+    #[serde(default)]
+    pub options: BTreeMap<String, serde_json::Value>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Target {
+    pub kind: TargetKind,
+    /// For `shell`: the file name of an uploaded model (STL/OBJ/3MF).
+    #[serde(default)]
+    pub model: Option<String>,
+    /// For `shell`: a primitive instead of a model.
+    #[serde(default)]
+    pub primitive: Option<Primitive>,
+    /// For `panel` and `laser`: the finished size, width × height in mm.
+    #[serde(default)]
+    pub size_mm: Option<[f64; 2]>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TargetKind {
+    Panel,
+    Laser,
+    Shell,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Primitive {
+    pub shape: PrimitiveShape,
+    /// Bounding size x, y, z in mm.
+    pub size_mm: [f64; 3],
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PrimitiveShape {
+    Box,
+    Sphere,
+    Cylinder,
+}
+
+/// Print an existing G-code file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PrintSpec {
+    pub name: String,
+    /// File name of the G-code uploaded with the job.
+    pub gcode: String,
+    #[serde(default)]
+    pub printer: Option<String>,
+    #[serde(default = "one")]
+    pub copies: u32,
+    #[serde(default)]
+    pub priority: i32,
+}
+
+fn one() -> u32 {
+    1
+}
+
+/// Which text format a spec is written in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    Toml,
+    Json,
+}
+
+impl JobSpec {
+    /// Decode and validate a spec. TOML or JSON is told apart by the first
+    /// non-blank character (`{` means JSON).
+    pub fn parse(text: &str) -> Result<Self, SpecErrors> {
+        let format = if text.trim_start().starts_with('{') { Format::Json } else { Format::Toml };
+        Self::parse_as(text, format)
+    }
+
+    pub fn parse_as(text: &str, format: Format) -> Result<Self, SpecErrors> {
+        let value: serde_json::Value = match format {
+            Format::Json => serde_json::from_str(text)
+                .map_err(|e| SpecErrors(vec![FieldError::new("", format!("not valid JSON: {e}"))]))?,
+            Format::Toml => {
+                let table: toml::Table =
+                    toml::from_str(text).map_err(|e| SpecErrors(vec![FieldError::new("", toml_message(&e))]))?;
+                serde_json::to_value(table)
+                    .map_err(|e| SpecErrors(vec![FieldError::new("", format!("cannot read TOML: {e}"))]))?
+            }
+        };
+        Self::from_value(value)
+    }
+
+    pub fn from_value(mut value: serde_json::Value) -> Result<Self, SpecErrors> {
+        let one = |field: &str, message: String| SpecErrors(vec![FieldError::new(field, message)]);
+        let Some(object) = value.as_object_mut() else {
+            return Err(one("", "a job spec must be a table (an object)".into()));
+        };
+        // Decoded per kind, not through the tagged enum: serde buffers a
+        // tagged enum's content and would lose the path of a bad field.
+        let kind = object.remove("kind");
+        let spec = match kind.as_ref().and_then(serde_json::Value::as_str) {
+            Some("design") => Self::Design(decode(value)?),
+            Some("print") => Self::Print(decode(value)?),
+            Some(other) => {
+                return Err(one("kind", format!("unknown job kind `{other}`; expected `design` or `print`")));
+            }
+            None => return Err(one("kind", "missing or not a string; expected `design` or `print`".into())),
+        };
+        spec.validate()?;
+        Ok(spec)
+    }
+
+    /// Field-level checks that types alone do not express.
+    pub fn validate(&self) -> Result<(), SpecErrors> {
+        let mut errors = Vec::new();
+        check_name(self.name(), &mut errors);
+        let (copies, printer) = match self {
+            Self::Design(d) => (d.copies, d.printer.as_deref()),
+            Self::Print(p) => (p.copies, p.printer.as_deref()),
+        };
+        if copies == 0 || copies > MAX_COPIES {
+            errors.push(FieldError::new("copies", format!("must be 1 to {MAX_COPIES}, got {copies}")));
+        }
+        if let Some(printer) = printer {
+            check_slug("printer", printer, &mut errors);
+        }
+        match self {
+            Self::Print(p) => {
+                if let Err(e) = check_file_name(&p.gcode) {
+                    errors.push(FieldError::new("gcode", e.to_string()));
+                } else if !has_gcode_extension(&p.gcode) {
+                    errors.push(FieldError::new("gcode", "must name a `.gcode`, `.gco` or `.g` file"));
+                }
+            }
+            Self::Design(d) => d.validate(&mut errors),
+        }
+        if errors.is_empty() { Ok(()) } else { Err(SpecErrors(errors)) }
+    }
+
+    pub fn name(&self) -> &str {
+        match self {
+            Self::Design(d) => &d.name,
+            Self::Print(p) => &p.name,
+        }
+    }
+
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Self::Design(_) => "design",
+            Self::Print(_) => "print",
+        }
+    }
+
+    pub fn copies(&self) -> u32 {
+        match self {
+            Self::Design(d) => d.copies,
+            Self::Print(p) => p.copies,
+        }
+    }
+
+    pub fn priority(&self) -> i32 {
+        match self {
+            Self::Design(d) => d.priority,
+            Self::Print(p) => p.priority,
+        }
+    }
+
+    /// The farm printer the job asks for, if any.
+    pub fn printer(&self) -> Option<&str> {
+        match self {
+            Self::Design(d) => d.printer.as_deref(),
+            Self::Print(p) => p.printer.as_deref(),
+        }
+    }
+
+    /// Names of files that must be uploaded together with this spec.
+    pub fn required_files(&self) -> Vec<&str> {
+        match self {
+            Self::Print(p) => vec![p.gcode.as_str()],
+            Self::Design(d) => {
+                let mut files: Vec<&str> = d.shapes.iter().filter_map(|s| s.strip_prefix("file:")).collect();
+                files.extend(d.target.model.as_deref());
+                files
+            }
+        }
+    }
+}
+
+impl DesignSpec {
+    fn validate(&self, errors: &mut Vec<FieldError>) {
+        if self.shapes.is_empty() || self.shapes.len() > 2 {
+            errors.push(FieldError::new("shapes", format!("must list one or two shapes, got {}", self.shapes.len())));
+        }
+        for (i, shape) in self.shapes.iter().enumerate() {
+            let field = format!("shapes[{i}]");
+            match shape.strip_prefix("file:") {
+                Some(file) => {
+                    if let Err(e) = check_file_name(file) {
+                        errors.push(FieldError::new(field, e.to_string()));
+                    }
+                }
+                None => check_slug(&field, shape, errors),
+            }
+        }
+        check_slug("profile", &self.profile, errors);
+        check_slug("material", &self.material, errors);
+        let t = &self.target;
+        match t.kind {
+            TargetKind::Shell => match (&t.model, &t.primitive) {
+                (None, None) => errors.push(FieldError::new("target", "a `shell` target needs `model` or `primitive`")),
+                (Some(_), Some(_)) => {
+                    errors.push(FieldError::new("target", "give either `model` or `primitive`, not both"));
+                }
+                (Some(model), None) => {
+                    if let Err(e) = check_file_name(model) {
+                        errors.push(FieldError::new("target.model", e.to_string()));
+                    }
+                }
+                (None, Some(p)) => {
+                    for (axis, v) in ["x", "y", "z"].iter().zip(p.size_mm) {
+                        if !(v.is_finite() && v > 0.0) {
+                            errors.push(FieldError::new(
+                                "target.primitive.size_mm",
+                                format!("{axis} must be a positive number of mm, got {v}"),
+                            ));
+                        }
+                    }
+                }
+            },
+            TargetKind::Panel | TargetKind::Laser => {
+                if t.model.is_some() || t.primitive.is_some() {
+                    errors.push(FieldError::new("target", "`model` and `primitive` belong to a `shell` target"));
+                }
+                if let Some(size) = t.size_mm {
+                    for (axis, v) in ["width", "height"].iter().zip(size) {
+                        if !(v.is_finite() && v > 0.0) {
+                            errors.push(FieldError::new(
+                                "target.size_mm",
+                                format!("{axis} must be a positive number of mm, got {v}"),
+                            ));
+                        }
+                    }
+                }
+            }
+        }
+        if self.print && t.kind == TargetKind::Laser {
+            errors.push(FieldError::new("print", "a laser job produces cut files to download; it cannot be printed"));
+        }
+        for (stage, value) in &self.options {
+            if !STAGES.contains(&stage.as_str()) {
+                errors.push(FieldError::new(
+                    format!("options.{stage}"),
+                    format!("unknown stage; expected one of {}", STAGES.join(", ")),
+                ));
+            } else if !value.is_object() {
+                errors.push(FieldError::new(format!("options.{stage}"), "must be a table of options"));
+            }
+        }
+    }
+}
+
+fn decode<T: serde::de::DeserializeOwned>(value: serde_json::Value) -> Result<T, SpecErrors> {
+    serde_path_to_error::deserialize(value).map_err(|e| {
+        let path = e.path().to_string();
+        let field = if path == "." { String::new() } else { path };
+        SpecErrors(vec![FieldError::new(field, e.into_inner().to_string())])
+    })
+}
+
+fn check_name(name: &str, errors: &mut Vec<FieldError>) {
+    if name.trim().is_empty() {
+        errors.push(FieldError::new("name", "must not be empty"));
+    } else if name.chars().count() > MAX_NAME_CHARS {
+        errors.push(FieldError::new("name", format!("longer than {MAX_NAME_CHARS} characters")));
+    } else if name.chars().any(char::is_control) {
+        errors.push(FieldError::new("name", "must not contain control characters"));
+    }
+}
+
+/// Profile, material, printer and library names: lower-case words joined by
+/// `-`, `_` or `.`, so they can never be read as paths.
+fn check_slug(field: &str, value: &str, errors: &mut Vec<FieldError>) {
+    let ok = !value.is_empty()
+        && value.len() <= 64
+        && value.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || matches!(c, '-' | '_' | '.'))
+        && value.starts_with(|c: char| c.is_ascii_alphanumeric());
+    if !ok {
+        errors.push(FieldError::new(
+            field,
+            format!("`{value}` is not a valid name (lower-case letters, digits, `-`, `_`, `.`; at most 64)"),
+        ));
+    }
+}
+
+pub fn has_gcode_extension(name: &str) -> bool {
+    let lower = name.to_ascii_lowercase();
+    [".gcode", ".gco", ".g"].iter().any(|ext| lower.ends_with(ext))
+}
+
+use crate::artifacts::check_file_name;
+
+fn toml_message(e: &toml::de::Error) -> String {
+    format!("not valid TOML: {}", e.message())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const CAMEL_DOG: &str = r#"
+kind = "design"
+name = "camel and dog panel"
+shapes = ["camel", "dog"]
+profile = "prusa-mk3s"
+material = "pla"
+print = true
+[target]
+kind = "panel"
+size_mm = [150.0, 150.0]
+[options.tiling]
+rule = "rotation"
+"#;
+
+    #[test]
+    fn a_toml_design_spec_decodes_and_json_says_the_same() {
+        let spec = JobSpec::parse(CAMEL_DOG).unwrap();
+        let JobSpec::Design(d) = &spec else { panic!("not a design job: {spec:?}") };
+        assert_eq!(d.shapes, ["camel", "dog"]);
+        assert_eq!(d.target.kind, TargetKind::Panel);
+        assert_eq!(spec.copies(), 1);
+        let json = serde_json::to_string(&spec).unwrap();
+        assert_eq!(JobSpec::parse(&json).unwrap(), spec);
+    }
+
+    #[test]
+    fn unknown_fields_are_named_with_their_path() {
+        let text = CAMEL_DOG.replace("size_mm", "sise_mm");
+        let errors = JobSpec::parse(&text).unwrap_err();
+        assert_eq!(errors.0.len(), 1);
+        assert_eq!(errors.0[0].field, "target.sise_mm");
+        assert!(errors.0[0].message.contains("sise_mm"), "{errors}");
+    }
+
+    #[test]
+    fn every_semantic_problem_is_reported_at_once() {
+        let text = r#"{"kind": "design", "name": "", "shapes": ["Camel", "file:../x.svg", "c"],
+            "target": {"kind": "shell"}, "profile": "prusa-mk3s", "material": "pla",
+            "copies": 0, "options": {"magic": {}}}"#;
+        let errors = JobSpec::parse(text).unwrap_err();
+        let fields: Vec<_> = errors.0.iter().map(|e| e.field.as_str()).collect();
+        for expected in ["name", "copies", "shapes", "shapes[0]", "shapes[1]", "target", "options.magic"] {
+            assert!(fields.contains(&expected), "{expected} missing from {fields:?}");
+        }
+    }
+
+    #[test]
+    fn print_specs_need_a_plain_gcode_file_name() {
+        for (gcode, ok) in
+            [("part.gcode", true), ("../part.gcode", false), ("dir/part.gcode", false), ("part.stl", false)]
+        {
+            let text = format!(r#"{{"kind": "print", "name": "p", "gcode": "{gcode}"}}"#);
+            assert_eq!(JobSpec::parse(&text).is_ok(), ok, "{gcode}");
+        }
+    }
+
+    #[test]
+    fn unknown_kinds_and_broken_text_are_explained() {
+        assert_eq!(JobSpec::parse("kind = \"sculpt\"").unwrap_err().0[0].field, "kind");
+        assert!(JobSpec::parse("{ nope").unwrap_err().to_string().contains("JSON"));
+        assert!(JobSpec::parse("kind = ").unwrap_err().to_string().contains("TOML"));
+    }
+}
