@@ -1,0 +1,140 @@
+//! The daemon's configuration file (TOML). Everything has a default, so
+//! `dualtile serve` works without one.
+use std::net::SocketAddr;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use serde::Deserialize;
+
+/// Where the daemon listens without `--listen`: loopback only.
+pub const DEFAULT_LISTEN: &str = "127.0.0.1:8090";
+pub const DEFAULT_MAX_UPLOAD_MB: u64 = 256;
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    #[serde(default)]
+    pub listen: Option<SocketAddr>,
+    #[serde(default)]
+    pub data_dir: Option<PathBuf>,
+    /// Design jobs computed at once (default 1: the pipeline uses every core itself).
+    #[serde(default = "one")]
+    pub workers: usize,
+    #[serde(default = "default_upload")]
+    pub max_upload_mb: u64,
+    /// More profiles (a file or folder) on top of the shipped ones.
+    #[serde(default)]
+    pub profiles: Option<PathBuf>,
+    /// Printers of the farm; without any, one simulated printer.
+    #[serde(default)]
+    pub printers: Vec<PrinterConfig>,
+    /// For the client commands: the server URL and key.
+    #[serde(default)]
+    pub client: ClientConfig,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClientConfig {
+    pub server: Option<String>,
+    pub api_key: Option<String>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PrinterConfig {
+    pub name: String,
+    /// Machine profile name, e.g. `prusa-mk3s`.
+    pub profile: String,
+    /// `sim` for the built-in simulator, or a serial port path.
+    pub port: String,
+    /// Serial speed; default from the profile.
+    #[serde(default)]
+    pub baud: Option<u32>,
+    /// For `sim`: time the simulator takes per command, in milliseconds.
+    #[serde(default)]
+    pub sim_ms_per_line: Option<u64>,
+}
+
+fn one() -> usize {
+    1
+}
+
+fn default_upload() -> u64 {
+    DEFAULT_MAX_UPLOAD_MB
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Self {
+            listen: None,
+            data_dir: None,
+            workers: 1,
+            max_upload_mb: DEFAULT_MAX_UPLOAD_MB,
+            profiles: None,
+            printers: Vec::new(),
+            client: ClientConfig::default(),
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    #[error("{path}: {source}")]
+    Read { path: PathBuf, source: std::io::Error },
+    #[error("{path}: {message}")]
+    Invalid { path: PathBuf, message: String },
+}
+
+impl Config {
+    pub fn load(path: &Path) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read { path: path.into(), source })?;
+        let config: Self = toml::from_str(&text)
+            .map_err(|e| ConfigError::Invalid { path: path.into(), message: e.message().to_owned() })?;
+        config.validate().map_err(|message| ConfigError::Invalid { path: path.into(), message })?;
+        Ok(config)
+    }
+
+    pub fn validate(&self) -> Result<(), String> {
+        if self.workers == 0 || self.workers > 64 {
+            return Err(format!("workers: must be 1 to 64, got {}", self.workers));
+        }
+        if self.max_upload_mb == 0 || self.max_upload_mb > 16 * 1024 {
+            return Err(format!("max_upload_mb: must be 1 to 16384, got {}", self.max_upload_mb));
+        }
+        let mut seen = std::collections::BTreeSet::new();
+        for (i, p) in self.printers.iter().enumerate() {
+            let ok = !p.name.is_empty()
+                && p.name.len() <= 64
+                && p.name.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || matches!(c, '-' | '_'));
+            if !ok {
+                return Err(format!("printers[{i}].name: `{}` is not a valid printer name (a-z, 0-9, -, _)", p.name));
+            }
+            if !seen.insert(&p.name) {
+                return Err(format!("printers[{i}].name: `{}` is listed twice", p.name));
+            }
+        }
+        Ok(())
+    }
+
+    /// The printers to run: the configured ones, or one simulator.
+    pub fn printers(&self) -> Vec<PrinterConfig> {
+        if self.printers.is_empty() {
+            vec![PrinterConfig {
+                name: "sim".into(),
+                profile: "prusa-mk3s".into(),
+                port: "sim".into(),
+                baud: None,
+                sim_ms_per_line: None,
+            }]
+        } else {
+            self.printers.clone()
+        }
+    }
+}
+
+impl PrinterConfig {
+    pub fn sim_delay(&self) -> Duration {
+        Duration::from_millis(self.sim_ms_per_line.unwrap_or(2))
+    }
+}

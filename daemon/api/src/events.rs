@@ -1,0 +1,38 @@
+//! Events for the server-sent event stream (`GET /api/events`).
+use dualtile_queue::Job;
+use serde::Serialize;
+
+use crate::printer::PrinterStatus;
+
+#[derive(Debug, Clone, Serialize)]
+#[serde(tag = "type", rename_all = "lowercase")]
+pub enum Event {
+    /// A job changed state (the whole summary, as in `GET /api/jobs`).
+    Job {
+        job: crate::routes::JobSummary,
+    },
+    /// Progress of a computation or print.
+    Progress {
+        job: i64,
+        printer: Option<String>,
+        progress: f64,
+    },
+    Printer {
+        printer: PrinterStatus,
+    },
+}
+
+impl Event {
+    pub fn job(job: &Job) -> Self {
+        Self::Job { job: crate::routes::JobSummary::from(job) }
+    }
+
+    /// The SSE `event:` name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Job { .. } => "job",
+            Self::Progress { .. } => "progress",
+            Self::Printer { .. } => "printer",
+        }
+    }
+}

@@ -1,0 +1,21 @@
+//! dualtile's daemon: printers, the scheduler and the HTTP API.
+//!
+//! [`server::start`] opens the persistent queue, starts one task per printer
+//! and the scheduler, and serves the JSON API (plus the OctoPrint upload
+//! subset that slicers use) until [`server::Running::shutdown`].
+pub mod auth;
+pub mod config;
+pub mod error;
+pub mod events;
+pub mod octoprint;
+pub mod pipeline;
+pub mod printer;
+pub mod routes;
+pub mod scheduler;
+pub mod server;
+pub mod sim;
+pub mod upload;
+
+pub use config::{Config, PrinterConfig};
+pub use pipeline::{MissingStages, Pipeline};
+pub use server::{Options, Running, ServeError, start};

@@ -1,0 +1,375 @@
+//! The scheduler: one task that moves jobs through their states. It alone
+//! starts computations and sends `Start`/`Cancel` to printers, so a cancel
+//! can never overtake the start it cancels.
+use std::collections::{BTreeMap, HashMap};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use dualtile_queue::store::Change;
+use dualtile_queue::{Job, JobFilter, JobSpec, JobState, Store, StoreError};
+use tokio::sync::{Notify, Semaphore, broadcast, mpsc, watch};
+
+use crate::events::Event;
+use crate::pipeline::{DesignOutput, PRINT_GCODE, Pipeline, RunContext};
+use crate::printer::{Command, Outcome, PrinterHandle, PrinterState, Report};
+
+/// How long SIGTERM waits for printers to confirm their cancel G-code.
+const SHUTDOWN_GRACE: Duration = Duration::from_secs(20);
+/// Progress is written to the database at most this often per job.
+const PROGRESS_WRITE_EVERY: Duration = Duration::from_secs(2);
+
+/// Messages from the API to the scheduler.
+#[derive(Debug)]
+pub enum Notice {
+    /// The job was cancelled in the store; stop its print or computation.
+    Cancelled(i64),
+}
+
+/// State shared between the API handlers and the scheduler.
+#[derive(Debug)]
+pub struct Shared {
+    pub store: Arc<Store>,
+    pub printers: BTreeMap<String, PrinterHandle>,
+    pub events: broadcast::Sender<Event>,
+    pub wake: Notify,
+    pub notices: mpsc::Sender<Notice>,
+}
+
+impl Shared {
+    /// Run a store call on a blocking thread.
+    pub async fn db<T: Send + 'static>(
+        &self,
+        f: impl FnOnce(&Store) -> Result<T, StoreError> + Send + 'static,
+    ) -> Result<T, StoreError> {
+        let store = self.store.clone();
+        match tokio::task::spawn_blocking(move || f(&store)).await {
+            Ok(result) => result,
+            Err(e) => Err(StoreError::User(format!("database call failed: {e}"))),
+        }
+    }
+
+    pub fn job_event(&self, job: &Job) {
+        let _ = self.events.send(Event::job(job));
+    }
+}
+
+pub struct Scheduler {
+    shared: Arc<Shared>,
+    pipeline: Arc<dyn Pipeline>,
+    workers: Arc<Semaphore>,
+    reports: mpsc::Receiver<Report>,
+    notices: mpsc::Receiver<Notice>,
+    computed_tx: mpsc::Sender<(i64, Result<DesignOutput, String>)>,
+    computed: mpsc::Receiver<(i64, Result<DesignOutput, String>)>,
+    /// Printers we sent `Start` to and have not heard `Finished` from.
+    busy: HashMap<String, i64>,
+    cancel_flags: HashMap<i64, Arc<AtomicBool>>,
+    progress_written: HashMap<i64, Instant>,
+    shutting_down: bool,
+}
+
+impl std::fmt::Debug for Scheduler {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Scheduler").field("busy", &self.busy).finish_non_exhaustive()
+    }
+}
+
+impl Scheduler {
+    pub fn new(
+        shared: Arc<Shared>,
+        pipeline: Arc<dyn Pipeline>,
+        workers: usize,
+        reports: mpsc::Receiver<Report>,
+        notices: mpsc::Receiver<Notice>,
+    ) -> Self {
+        let (computed_tx, computed) = mpsc::channel(64);
+        Self {
+            shared,
+            pipeline,
+            workers: Arc::new(Semaphore::new(workers.max(1))),
+            reports,
+            notices,
+            computed_tx,
+            computed,
+            busy: HashMap::new(),
+            cancel_flags: HashMap::new(),
+            progress_written: HashMap::new(),
+            shutting_down: false,
+        }
+    }
+
+    /// Run until `stop` turns true, then make running prints safe.
+    pub async fn run(mut self, mut stop: watch::Receiver<bool>) {
+        let mut tick = tokio::time::interval(Duration::from_secs(1));
+        let shared = self.shared.clone();
+        loop {
+            if let Err(e) = self.schedule().await {
+                tracing::error!("scheduling: {e}");
+            }
+            tokio::select! {
+                () = shared.wake.notified() => {}
+                Some(report) = self.reports.recv() => self.on_report(report).await,
+                Some(notice) = self.notices.recv() => self.on_notice(notice).await,
+                Some((id, result)) = self.computed.recv() => self.on_computed(id, result).await,
+                _ = tick.tick() => {}
+                _ = stop.changed() => break,
+            }
+            if *stop.borrow() {
+                break;
+            }
+        }
+        self.shutdown().await;
+    }
+
+    async fn schedule(&mut self) -> Result<(), StoreError> {
+        if self.shutting_down || self.shared.db(Store::queue_paused).await? {
+            return Ok(());
+        }
+        let queued = self.list(JobState::Queued).await?;
+        for job in queued {
+            match &job.spec {
+                JobSpec::Print(p) => {
+                    let name = p.gcode.clone();
+                    let has_file = self.shared.db(move |s| Ok(s.artifacts().path(job.id, &name).is_ok())).await?;
+                    if has_file {
+                        self.step(job.id, JobState::Ready, Change::default()).await;
+                    } else {
+                        let message = format!("the G-code file `{}` is missing from the job's folder", p.gcode);
+                        self.step(job.id, JobState::Failed, Change::message(message)).await;
+                    }
+                }
+                JobSpec::Design(_) => {
+                    let Ok(permit) = self.workers.clone().try_acquire_owned() else { continue };
+                    if self.step(job.id, JobState::Computing, Change::message("computing")).await.is_some() {
+                        self.compute(job, permit);
+                    }
+                }
+            }
+        }
+        for job in self.list(JobState::Ready).await? {
+            let Some(printer) = self.pick_printer(&job).await else { continue };
+            let gcode_name = match &job.spec {
+                JobSpec::Print(p) => p.gcode.clone(),
+                JobSpec::Design(_) => PRINT_GCODE.to_owned(),
+            };
+            let change = Change {
+                printer: Some(Some(printer.clone())),
+                progress: Some(0.0),
+                message: Some(None),
+                ..Change::default()
+            };
+            if self.step(job.id, JobState::Printing, change).await.is_none() {
+                continue;
+            }
+            let id = job.id;
+            let gcode = self.shared.db(move |s| Ok(s.artifacts().job_dir(id).join(gcode_name))).await?;
+            let handle = &self.shared.printers[&printer];
+            if handle.send(Command::Start { job: id, gcode }).await {
+                self.busy.insert(printer, id);
+            } else {
+                self.step(id, JobState::Failed, Change::message(format!("printer `{printer}` stopped"))).await;
+            }
+        }
+        Ok(())
+    }
+
+    async fn list(&self, state: JobState) -> Result<Vec<Job>, StoreError> {
+        let filter = JobFilter { state: Some(state), ..JobFilter::default() };
+        self.shared.db(move |s| s.list(&filter)).await
+    }
+
+    /// The printer for a ready job, or `None` to leave it waiting. A job
+    /// asking for a printer that does not exist fails.
+    async fn pick_printer(&mut self, job: &Job) -> Option<String> {
+        let idle = |name: &str, handle: &PrinterHandle| {
+            !self.busy.contains_key(name) && handle.status().state == PrinterState::Idle
+        };
+        if let Some(wanted) = job.spec.printer() {
+            let Some(handle) = self.shared.printers.get(wanted) else {
+                let names: Vec<_> = self.shared.printers.keys().map(String::as_str).collect();
+                let message = format!("no printer named `{wanted}`; printers: {}", names.join(", "));
+                self.step(job.id, JobState::Failed, Change::message(message)).await;
+                return None;
+            };
+            return idle(wanted, handle).then(|| wanted.to_owned());
+        }
+        let profile = match &job.spec {
+            JobSpec::Design(d) => Some(d.profile.as_str()),
+            JobSpec::Print(_) => None,
+        };
+        self.shared
+            .printers
+            .iter()
+            .filter(|(_, h)| profile.is_none_or(|p| h.status().profile == p))
+            .find(|(name, h)| idle(name, h))
+            .map(|(name, _)| name.clone())
+    }
+
+    /// Make one durable transition and tell the event stream. `None` if the
+    /// job moved on meanwhile (cancelled by a user, say).
+    async fn step(&self, id: i64, to: JobState, change: Change) -> Option<Job> {
+        match self.shared.db(move |s| s.transition(id, to, change)).await {
+            Ok(job) => {
+                tracing::info!(job = id, state = %to, "job state");
+                self.shared.job_event(&job);
+                Some(job)
+            }
+            Err(StoreError::Transition { .. }) => None,
+            Err(e) => {
+                tracing::error!(job = id, "cannot record `{to}`: {e}");
+                None
+            }
+        }
+    }
+
+    fn compute(&mut self, job: Job, permit: tokio::sync::OwnedSemaphorePermit) {
+        let JobSpec::Design(spec) = job.spec else { return };
+        let cancelled = Arc::new(AtomicBool::new(false));
+        self.cancel_flags.insert(job.id, cancelled.clone());
+        let pipeline = self.pipeline.clone();
+        let done = self.computed_tx.clone();
+        let job_dir = self.shared.store.artifacts().job_dir(job.id);
+        let events = self.shared.events.clone();
+        let id = job.id;
+        tokio::spawn(async move {
+            let result = tokio::task::spawn_blocking(move || {
+                let progress = move |p: f64| {
+                    let _ = events.send(Event::Progress { job: id, printer: None, progress: p });
+                };
+                let ctx = RunContext { job_dir: &job_dir, cancelled: &cancelled, progress: &progress };
+                pipeline.run(&spec, &ctx)
+            })
+            .await
+            .unwrap_or_else(|e| Err(format!("the pipeline crashed: {e}")));
+            drop(permit);
+            let _ = done.send((id, result)).await;
+        });
+    }
+
+    async fn on_computed(&mut self, id: i64, result: Result<DesignOutput, String>) {
+        self.cancel_flags.remove(&id);
+        let output = match result {
+            Ok(output) => output,
+            Err(message) => {
+                self.step(id, JobState::Failed, Change::message(message)).await;
+                return;
+            }
+        };
+        let wants_print = output.artifacts.iter().any(|(name, _)| name == PRINT_GCODE);
+        let summary = output.summary.clone();
+        let written = self
+            .shared
+            .db(move |s| {
+                for (name, bytes) in &output.artifacts {
+                    s.artifacts().write(id, name, bytes).map_err(|e| StoreError::User(e.to_string()))?;
+                }
+                s.get(id)
+            })
+            .await;
+        match written {
+            Err(e) => {
+                self.step(id, JobState::Failed, Change::message(format!("storing the results: {e}"))).await;
+            }
+            Ok(job) => {
+                let print = matches!(&job.spec, JobSpec::Design(d) if d.print) && wants_print;
+                let to = if print { JobState::Ready } else { JobState::Done };
+                let change = Change { message: Some(Some(summary)), progress: Some(1.0), ..Change::default() };
+                self.step(id, to, change).await;
+            }
+        }
+    }
+
+    async fn on_report(&mut self, report: Report) {
+        match report {
+            Report::Progress { printer, job, progress } => {
+                let _ = self.shared.events.send(Event::Progress { job, printer: Some(printer), progress });
+                let due = self.progress_written.get(&job).is_none_or(|t| t.elapsed() >= PROGRESS_WRITE_EVERY);
+                if due {
+                    self.progress_written.insert(job, Instant::now());
+                    let _ = self.shared.db(move |s| s.set_progress(job, progress)).await;
+                }
+            }
+            Report::Finished { printer, job, outcome } => {
+                if self.busy.get(&printer) == Some(&job) {
+                    self.busy.remove(&printer);
+                }
+                self.progress_written.remove(&job);
+                self.finished(job, outcome).await;
+            }
+        }
+    }
+
+    async fn finished(&self, id: i64, outcome: Outcome) {
+        let Ok(job) = self.shared.db(move |s| s.get(id)).await else { return };
+        if job.state != JobState::Printing {
+            return; // cancelled through the API: already recorded
+        }
+        match outcome {
+            Outcome::Done => {
+                let copies_done = job.copies_done + 1;
+                let (to, message) = if copies_done < job.copies {
+                    (JobState::Ready, Some(format!("printed {copies_done} of {} copies", job.copies)))
+                } else {
+                    (JobState::Done, None)
+                };
+                let progress = if to == JobState::Done { 1.0 } else { 0.0 };
+                let change = Change {
+                    copies_done: Some(copies_done),
+                    progress: Some(progress),
+                    message: Some(message),
+                    ..Change::default()
+                };
+                self.step(id, to, change).await;
+            }
+            Outcome::Cancelled if self.shutting_down => {
+                let message = "the daemon was stopped during this print; the cancel G-code was sent";
+                self.step(id, JobState::Interrupted, Change::message(message)).await;
+            }
+            Outcome::Cancelled => {
+                self.step(id, JobState::Cancelled, Change::message("cancelled on the printer")).await;
+            }
+            Outcome::Failed(message) => {
+                self.step(id, JobState::Failed, Change::message(message)).await;
+            }
+        }
+    }
+
+    async fn on_notice(&mut self, notice: Notice) {
+        match notice {
+            Notice::Cancelled(id) => {
+                if let Some(flag) = self.cancel_flags.get(&id) {
+                    flag.store(true, Ordering::Relaxed);
+                }
+                let printer = self.busy.iter().find(|(_, j)| **j == id).map(|(p, _)| p.clone());
+                if let Some(printer) = printer {
+                    self.shared.printers[&printer].send(Command::Cancel).await;
+                }
+            }
+        }
+    }
+
+    /// SIGTERM: start nothing new, cancel running prints (the cancel G-code
+    /// switches the heaters off) and wait for the printers to confirm.
+    async fn shutdown(&mut self) {
+        self.shutting_down = true;
+        for flag in self.cancel_flags.values() {
+            flag.store(true, Ordering::Relaxed);
+        }
+        for printer in self.busy.keys() {
+            tracing::warn!(printer, "stopping: cancelling the running print");
+            self.shared.printers[printer].send(Command::Cancel).await;
+        }
+        let deadline = tokio::time::Instant::now() + SHUTDOWN_GRACE;
+        while !self.busy.is_empty() {
+            match tokio::time::timeout_at(deadline, self.reports.recv()).await {
+                Ok(Some(report)) => self.on_report(report).await,
+                Ok(None) => break,
+                Err(_) => {
+                    tracing::error!(printers = ?self.busy.keys().collect::<Vec<_>>(), "printers did not confirm the cancel");
+                    break;
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,240 @@
+//! Putting the daemon together: store, printers, scheduler and HTTP server.
+use std::collections::BTreeMap;
+use std::net::SocketAddr;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use axum::Router;
+use axum::extract::DefaultBodyLimit;
+use axum::routing::{get, post};
+use dualtile_profiles::{Printer, ProfileSet};
+use dualtile_queue::store::Recovery;
+use dualtile_queue::{DesignSpec, Store, TargetKind};
+use tokio::sync::{Notify, broadcast, mpsc, watch};
+
+use crate::config::PrinterConfig;
+use crate::error::ApiError;
+use crate::events::Event;
+use crate::pipeline::Pipeline;
+use crate::printer::{self, PrinterHandle, PrinterSetup, PrinterState, PrinterStatus};
+use crate::scheduler::{Scheduler, Shared};
+use crate::sim::{SimLink, SimLog};
+use crate::{octoprint, routes};
+
+/// Everything `start` needs.
+#[derive(Debug)]
+pub struct Options {
+    pub listen: SocketAddr,
+    pub data_dir: PathBuf,
+    pub printers: Vec<PrinterConfig>,
+    pub workers: usize,
+    pub max_upload_bytes: usize,
+    pub profiles: ProfileSet,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum ServeError {
+    #[error(
+        "refusing to listen on {0}: it is reachable from other machines and no API keys exist; \
+         add a user first (`dualtile users add NAME --admin`) or listen on 127.0.0.1"
+    )]
+    OpenNonLoopback(SocketAddr),
+    #[error("printers[{index}] `{name}`: {message}")]
+    Printer { index: usize, name: String, message: String },
+    #[error(transparent)]
+    Store(#[from] dualtile_queue::StoreError),
+    #[error("cannot listen on {addr}: {source}")]
+    Bind { addr: SocketAddr, source: std::io::Error },
+}
+
+/// Handler state.
+#[derive(Debug)]
+pub struct App {
+    pub shared: Arc<Shared>,
+    pub data_dir: PathBuf,
+    pub profiles: ProfileSet,
+    /// Turns true when the daemon stops.
+    pub stop: watch::Receiver<bool>,
+}
+
+impl App {
+    pub async fn staging(&self) -> Result<tempfile::TempDir, ApiError> {
+        let store = self.shared.store.clone();
+        let data = self.data_dir.clone();
+        tokio::task::spawn_blocking(move || store.staging_dir(&data))
+            .await
+            .map_err(ApiError::internal)?
+            .map_err(ApiError::internal)
+    }
+
+    /// A design job's profile and material must exist and suit its target.
+    pub fn check_profiles(&self, spec: &DesignSpec) -> Result<(), ApiError> {
+        let printer = self.profiles.printer(&spec.profile).map_err(|e| ApiError::bad("profile", e.to_string()))?;
+        let material = self.profiles.material(&spec.material).map_err(|e| ApiError::bad("material", e.to_string()))?;
+        let kind = printer.profile.kind();
+        let fits = match spec.target.kind {
+            TargetKind::Laser => kind == "laser",
+            TargetKind::Panel | TargetKind::Shell => kind == "fdm" || kind == "sla",
+        };
+        if !fits {
+            return Err(ApiError::bad(
+                "profile",
+                format!("`{}` is a {kind} profile; it cannot make this target", spec.profile),
+            ));
+        }
+        let wanted = match kind {
+            "fdm" => "filament",
+            "sla" => "resin",
+            _ => "sheet",
+        };
+        if material.profile.kind() != wanted {
+            return Err(ApiError::bad(
+                "material",
+                format!(
+                    "`{}` is a {} material; a {kind} profile needs {wanted}",
+                    spec.material,
+                    material.profile.kind()
+                ),
+            ));
+        }
+        if spec.print && kind != "fdm" {
+            return Err(ApiError::bad(
+                "print",
+                format!("only FDM jobs are printed by the daemon; `{}` is {kind}", spec.profile),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// A running daemon.
+#[derive(Debug)]
+pub struct Running {
+    pub addr: SocketAddr,
+    pub recovery: Recovery,
+    /// What each simulated printer received, by printer name.
+    pub sim_logs: BTreeMap<String, SimLog>,
+    stop: watch::Sender<bool>,
+    server: tokio::task::JoinHandle<std::io::Result<()>>,
+    scheduler: tokio::task::JoinHandle<()>,
+}
+
+impl Running {
+    /// Stop accepting requests, let those in flight finish their durable
+    /// writes, make running prints safe, then return.
+    pub async fn shutdown(self) {
+        let _ = self.stop.send(true);
+        if let Ok(Err(e)) = self.server.await {
+            tracing::error!("HTTP server: {e}");
+        }
+        let _ = self.scheduler.await;
+    }
+}
+
+/// Open the store, start the printers and the scheduler, and listen.
+pub async fn start(options: Options, pipeline: Arc<dyn Pipeline>) -> Result<Running, ServeError> {
+    let data_dir = options.data_dir.clone();
+    let (store, recovery) = tokio::task::spawn_blocking(move || Store::open(&data_dir))
+        .await
+        .map_err(|e| dualtile_queue::StoreError::User(e.to_string()))??;
+    for id in &recovery.interrupted {
+        tracing::warn!(job = id, "this print was cut short by the last stop; marked interrupted");
+    }
+    for id in &recovery.requeued {
+        tracing::info!(job = id, "computation cut short by the last stop; queued again");
+    }
+    if !options.listen.ip().is_loopback() && !store.has_users()? {
+        return Err(ServeError::OpenNonLoopback(options.listen));
+    }
+    let store = Arc::new(store);
+    let (events, _) = broadcast::channel(1024);
+    let (reports_tx, reports) = mpsc::channel(256);
+    let mut printers = BTreeMap::new();
+    let mut sim_logs = BTreeMap::new();
+    for (index, config) in options.printers.iter().enumerate() {
+        let err = |message: String| ServeError::Printer { index, name: config.name.clone(), message };
+        let named = options.profiles.printer(&config.profile).map_err(|e| err(e.to_string()))?;
+        let Printer::Fdm(profile) = &named.profile else {
+            return Err(err(format!("`{}` is not an FDM profile; only FDM printers can be driven", config.profile)));
+        };
+        let setup = PrinterSetup {
+            name: config.name.clone(),
+            profile: config.profile.clone(),
+            port: config.port.clone(),
+            cancel_gcode: profile.cancel_gcode().to_owned(),
+            auto_clear: config.port == "sim",
+        };
+        let handle = if config.port == "sim" {
+            let link = SimLink::new(config.sim_delay());
+            sim_logs.insert(config.name.clone(), link.log());
+            printer::spawn(setup, link, reports_tx.clone())
+        } else {
+            // Serial printing arrives with the Marlin streaming driver; until
+            // then a configured serial printer is shown, honestly, as offline.
+            PrinterHandle::offline(PrinterStatus {
+                name: config.name.clone(),
+                kind: "fdm".into(),
+                profile: config.profile.clone(),
+                port: config.port.clone(),
+                state: PrinterState::Offline,
+                job: None,
+                progress: 0.0,
+                temperatures: printer::Temperatures::default(),
+                message: Some("serial printers need the Marlin streaming driver, which this build lacks".into()),
+            })
+        };
+        forward_status(&handle, events.clone());
+        printers.insert(config.name.clone(), handle);
+    }
+    let (notices_tx, notices) = mpsc::channel(64);
+    let shared = Arc::new(Shared { store, printers, events, wake: Notify::new(), notices: notices_tx });
+    let (stop, stop_rx) = watch::channel(false);
+    let scheduler = Scheduler::new(shared.clone(), pipeline, options.workers, reports, notices);
+    let scheduler = tokio::spawn(scheduler.run(stop_rx.clone()));
+    let app =
+        Arc::new(App { shared, data_dir: options.data_dir.clone(), profiles: options.profiles, stop: stop_rx.clone() });
+    let router = router(app, options.max_upload_bytes);
+    let listener = tokio::net::TcpListener::bind(options.listen)
+        .await
+        .map_err(|source| ServeError::Bind { addr: options.listen, source })?;
+    let addr = listener.local_addr().map_err(|source| ServeError::Bind { addr: options.listen, source })?;
+    tracing::info!(%addr, "listening");
+    let mut stop_server = stop_rx;
+    let server = tokio::spawn(async move {
+        axum::serve(listener, router)
+            .with_graceful_shutdown(async move {
+                let _ = stop_server.wait_for(|s| *s).await;
+            })
+            .await
+    });
+    Ok(Running { addr, recovery, sim_logs, stop, server, scheduler })
+}
+
+fn forward_status(handle: &PrinterHandle, events: broadcast::Sender<Event>) {
+    let mut watch = handle.watch();
+    tokio::spawn(async move {
+        while watch.changed().await.is_ok() {
+            let printer = watch.borrow_and_update().clone();
+            let _ = events.send(Event::Printer { printer });
+        }
+    });
+}
+
+pub fn router(app: Arc<App>, max_upload_bytes: usize) -> Router {
+    Router::new()
+        .route("/api/jobs", post(routes::submit).get(routes::list))
+        .route("/api/jobs/{id}", get(routes::show))
+        .route("/api/jobs/{id}/cancel", post(routes::cancel))
+        .route("/api/jobs/{id}/retry", post(routes::retry))
+        .route("/api/jobs/{id}/move", post(routes::reorder))
+        .route("/api/jobs/{id}/artifacts/{name}", get(routes::artifact))
+        .route("/api/printers", get(routes::printers))
+        .route("/api/printers/{name}/{action}", post(routes::printer_action))
+        .route("/api/queue/{action}", post(routes::queue_action))
+        .route("/api/events", get(routes::events))
+        .route("/api/version", get(octoprint::version))
+        .route("/api/files/local", post(octoprint::upload))
+        .fallback(routes::not_found)
+        .layer(DefaultBodyLimit::max(max_upload_bytes))
+        .with_state(app)
+}

@@ -1,0 +1,154 @@
+//! A daemon on an ephemeral port with simulated printers, and helpers to
+//! talk to it over real HTTP.
+#![allow(dead_code)]
+use std::fmt::Write as _;
+use std::path::Path;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use dualtile_api::pipeline::Pipeline;
+use dualtile_api::{MissingStages, Options, PrinterConfig, Running};
+use serde_json::Value;
+
+#[derive(Debug)]
+pub struct Daemon {
+    pub running: Option<Running>,
+    pub base: String,
+    pub http: reqwest::Client,
+    pub data: tempfile::TempDir,
+}
+
+pub fn sim(name: &str, ms_per_line: u64) -> PrinterConfig {
+    PrinterConfig {
+        name: name.into(),
+        profile: "prusa-mk3s".into(),
+        port: "sim".into(),
+        baud: None,
+        sim_ms_per_line: Some(ms_per_line),
+    }
+}
+
+pub fn options(data: &Path, printers: Vec<PrinterConfig>) -> Options {
+    Options {
+        listen: "127.0.0.1:0".parse().unwrap(),
+        data_dir: data.to_owned(),
+        printers,
+        workers: 2,
+        max_upload_bytes: 256 * 1024,
+        profiles: dualtile_profiles::ProfileSet::builtin().unwrap(),
+    }
+}
+
+impl Daemon {
+    pub async fn start(printers: Vec<PrinterConfig>) -> Self {
+        Self::start_with(printers, Arc::new(MissingStages), |_| {}).await
+    }
+
+    /// Start with `pipeline`; `prepare` runs on the data folder first (to add users, say).
+    pub async fn start_with(
+        printers: Vec<PrinterConfig>,
+        pipeline: Arc<dyn Pipeline>,
+        prepare: impl FnOnce(&Path),
+    ) -> Self {
+        let data = tempfile::tempdir().unwrap();
+        prepare(data.path());
+        let running = dualtile_api::start(options(data.path(), printers), pipeline).await.unwrap();
+        let base = format!("http://{}", running.addr);
+        Self { running: Some(running), base, http: reqwest::Client::new(), data }
+    }
+
+    pub fn url(&self, path: &str) -> String {
+        format!("{}{path}", self.base)
+    }
+
+    pub fn sim_log(&self, printer: &str) -> Vec<String> {
+        self.running.as_ref().unwrap().sim_logs[printer].lines()
+    }
+
+    pub async fn get(&self, path: &str, key: Option<&str>) -> (u16, Value) {
+        let mut request = self.http.get(self.url(path));
+        if let Some(key) = key {
+            request = request.header("X-Api-Key", key);
+        }
+        let response = request.send().await.unwrap();
+        let status = response.status().as_u16();
+        (status, response.json().await.unwrap_or(Value::Null))
+    }
+
+    pub async fn post(&self, path: &str, key: Option<&str>) -> (u16, Value) {
+        let mut request = self.http.post(self.url(path));
+        if let Some(key) = key {
+            request = request.header("X-Api-Key", key);
+        }
+        let response = request.send().await.unwrap();
+        let status = response.status().as_u16();
+        (status, response.json().await.unwrap_or(Value::Null))
+    }
+
+    /// Submit a print job: spec and G-code as multipart.
+    pub async fn submit_print(&self, name: &str, gcode: &str, extra: &str, key: Option<&str>) -> (u16, Value) {
+        let spec = format!(r#"{{"kind": "print", "name": "{name}", "gcode": "{name}.gcode"{extra}}}"#);
+        let form = reqwest::multipart::Form::new().text("spec", spec).part(
+            "file",
+            reqwest::multipart::Part::bytes(gcode.as_bytes().to_vec())
+                .file_name(format!("{name}.gcode"))
+                .mime_str("application/octet-stream")
+                .unwrap(),
+        );
+        self.send_form(self.http.post(self.url("/api/jobs")), form, key).await
+    }
+
+    pub async fn send_form(
+        &self,
+        request: reqwest::RequestBuilder,
+        form: reqwest::multipart::Form,
+        key: Option<&str>,
+    ) -> (u16, Value) {
+        let mut request = request.multipart(form);
+        if let Some(key) = key {
+            request = request.header("X-Api-Key", key);
+        }
+        let response = request.send().await.unwrap();
+        let status = response.status().as_u16();
+        (status, response.json().await.unwrap_or(Value::Null))
+    }
+
+    /// Poll job `id` until `done(job)` holds; panics after 20 s.
+    pub async fn wait_job(&self, id: i64, key: Option<&str>, done: impl Fn(&Value) -> bool) -> Value {
+        let start = Instant::now();
+        loop {
+            let (status, job) = self.get(&format!("/api/jobs/{id}"), key).await;
+            assert_eq!(status, 200, "{job}");
+            if done(&job) {
+                return job;
+            }
+            assert!(start.elapsed() < Duration::from_secs(20), "job {id} stuck: {job}");
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+    }
+
+    pub async fn stop(mut self) {
+        if let Some(running) = self.running.take() {
+            running.shutdown().await;
+        }
+    }
+}
+
+/// `lines` G-code moves after a heat-up, each distinct so order can be checked.
+pub fn gcode(lines: usize) -> String {
+    let mut text = String::from("; test part\nM104 S215 ; nozzle\nM140 S60\nG28\n");
+    for i in 0..lines {
+        let _ = writeln!(text, "G1 X{:.1} Y{:.1} E0.05 ; move {i}", (i % 200) as f64, (i / 200) as f64);
+    }
+    text.push_str("M104 S0\nM140 S0\n");
+    text
+}
+
+/// The G-code commands a printer should receive for `text`.
+pub fn commands(text: &str) -> Vec<String> {
+    text.lines().map(dualtile_api::printer::strip_comment).filter(|l| !l.is_empty()).map(str::to_owned).collect()
+}
+
+pub fn state(job: &Value) -> &str {
+    job["state"].as_str().unwrap_or("")
+}

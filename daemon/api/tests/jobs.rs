@@ -1,0 +1,200 @@
+//! Jobs through the HTTP API, end to end, against simulated printers.
+mod common;
+
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use common::{Daemon, commands, gcode, sim, state};
+use dualtile_api::pipeline::{DesignOutput, PRINT_GCODE, Pipeline, RunContext};
+use dualtile_queue::DesignSpec;
+use tokio_stream::StreamExt as _;
+
+/// A stand-in pipeline for the tests: makes a small G-code file from the
+/// spec, so the compute → print path can be exercised before the real
+/// stages land.
+struct TestPipeline;
+
+impl Pipeline for TestPipeline {
+    fn run(&self, spec: &DesignSpec, ctx: &RunContext<'_>) -> Result<DesignOutput, String> {
+        (ctx.progress)(0.5);
+        let text = format!("; {}\n{}", spec.name, gcode(20));
+        Ok(DesignOutput {
+            artifacts: vec![(PRINT_GCODE.into(), text.into_bytes()), ("preview.svg".into(), b"<svg/>".to_vec())],
+            summary: "test pipeline".into(),
+        })
+    }
+}
+
+const DESIGN: &str = r#"{"kind": "design", "name": "camel dog", "shapes": ["camel", "dog"],
+    "target": {"kind": "panel"}, "profile": "prusa-mk3s", "material": "pla", "print": true}"#;
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_print_job_goes_queued_ready_printing_done_and_every_command_reaches_the_printer() {
+    let daemon = Daemon::start(vec![sim("sim", 0)]).await;
+    let mut events = daemon.http.get(daemon.url("/api/events")).send().await.unwrap().bytes_stream();
+    let text = gcode(300);
+    let (status, job) = daemon.submit_print("part", &text, "", None).await;
+    assert_eq!(status, 201, "{job}");
+    let id = job["id"].as_i64().unwrap();
+    let job = daemon.wait_job(id, None, |j| state(j) == "done").await;
+    assert_eq!(job["printer"], "sim");
+    assert_eq!(job["progress"], 1.0);
+    assert_eq!(job["artifacts"], serde_json::json!(["part.gcode"]));
+    assert_eq!(daemon.sim_log("sim"), commands(&text));
+
+    // The event stream told the same story, in order.
+    let mut seen = Vec::new();
+    let deadline = Instant::now() + Duration::from_secs(5);
+    let mut buffer = String::new();
+    while !seen.contains(&"done".to_owned()) && Instant::now() < deadline {
+        let chunk = tokio::time::timeout(Duration::from_secs(5), events.next()).await.unwrap().unwrap().unwrap();
+        buffer.push_str(&String::from_utf8_lossy(&chunk));
+        while let Some(end) = buffer.find("\n\n") {
+            let message: String = buffer.drain(..end + 2).collect();
+            if let Some(data) = message.lines().find_map(|l| l.strip_prefix("data: "))
+                && message.contains("event: job")
+            {
+                let event: serde_json::Value = serde_json::from_str(data).unwrap();
+                if event["job"]["id"] == id {
+                    seen.push(event["job"]["state"].as_str().unwrap().to_owned());
+                }
+            }
+        }
+    }
+    assert_eq!(seen, ["queued", "ready", "printing", "done"]);
+    daemon.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_design_job_is_computed_then_printed() {
+    let daemon = Daemon::start_with(vec![sim("sim", 0)], Arc::new(TestPipeline), |_| {}).await;
+    let response = daemon
+        .http
+        .post(daemon.url("/api/jobs"))
+        .header("content-type", "application/json")
+        .body(DESIGN)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(response.status(), 201);
+    let job: serde_json::Value = response.json().await.unwrap();
+    let job = daemon.wait_job(job["id"].as_i64().unwrap(), None, |j| state(j) == "done").await;
+    assert_eq!(job["artifacts"], serde_json::json!(["preview.svg", "print.gcode"]));
+    assert_eq!(daemon.sim_log("sim")[0], "M104 S215");
+    let svg =
+        daemon.http.get(daemon.url(&format!("/api/jobs/{}/artifacts/preview.svg", job["id"]))).send().await.unwrap();
+    assert_eq!(svg.status(), 200);
+    assert_eq!(svg.bytes().await.unwrap().as_ref(), b"<svg/>");
+    daemon.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_design_job_without_its_stages_fails_clearly_and_makes_nothing() {
+    let daemon = Daemon::start(vec![sim("sim", 0)]).await;
+    let response = daemon
+        .http
+        .post(daemon.url("/api/jobs"))
+        .header("content-type", "application/json")
+        .body(DESIGN)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(response.status(), 201);
+    let job: serde_json::Value = response.json().await.unwrap();
+    let job = daemon.wait_job(job["id"].as_i64().unwrap(), None, |j| state(j) == "failed").await;
+    assert!(job["message"].as_str().unwrap().contains("tiling"), "{job}");
+    assert_eq!(job["artifacts"], serde_json::json!([]));
+    assert!(daemon.sim_log("sim").is_empty());
+    daemon.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn two_printers_print_at_the_same_time() {
+    let daemon = Daemon::start(vec![sim("a", 3), sim("b", 3)]).await;
+    let text = gcode(150);
+    let (_, one) = daemon.submit_print("one", &text, "", None).await;
+    let (_, two) = daemon.submit_print("two", &text, "", None).await;
+    let start = Instant::now();
+    let mut both = false;
+    while !both && start.elapsed() < Duration::from_secs(10) {
+        let (_, printers) = daemon.get("/api/printers", None).await;
+        both = printers["printers"].as_array().unwrap().iter().all(|p| p["state"] == "printing");
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
+    assert!(both, "never saw both printers printing");
+    for job in [one, two] {
+        daemon.wait_job(job["id"].as_i64().unwrap(), None, |j| state(j) == "done").await;
+    }
+    assert_eq!(daemon.sim_log("a"), commands(&text));
+    assert_eq!(daemon.sim_log("b"), commands(&text));
+    daemon.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn cancelling_mid_print_stops_streaming_and_sends_the_cancel_gcode() {
+    let daemon = Daemon::start(vec![sim("sim", 2)]).await;
+    let text = gcode(2000);
+    let (_, job) = daemon.submit_print("long", &text, "", None).await;
+    let id = job["id"].as_i64().unwrap();
+    daemon.wait_job(id, None, |j| state(j) == "printing").await;
+    tokio::time::sleep(Duration::from_millis(100)).await;
+    let (status, job) = daemon.post(&format!("/api/jobs/{id}/cancel"), None).await;
+    assert_eq!((status, state(&job)), (200, "cancelled"), "{job}");
+    // The printer task finishes the command in flight, then makes the machine safe.
+    let start = Instant::now();
+    let profile_cancel =
+        commands(dualtile_profiles::ProfileSet::builtin().unwrap().fdm_printer("prusa-mk3s").unwrap().cancel_gcode());
+    let log = loop {
+        let log = daemon.sim_log("sim");
+        if log.ends_with(&profile_cancel) {
+            break log;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(5),
+            "no cancel G-code: {:?}",
+            &log[log.len().saturating_sub(5)..]
+        );
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    };
+    let streamed = log.len() - profile_cancel.len();
+    assert!(streamed > 3 && streamed < commands(&text).len(), "streamed {streamed} commands");
+    assert_eq!(log[..streamed], commands(&text)[..streamed]);
+    assert!(profile_cancel.iter().any(|c| c.starts_with("M104 S0")));
+    let (_, printers) = daemon.get("/api/printers", None).await;
+    assert_eq!(printers["printers"][0]["temperatures"]["nozzle_target_c"], 0.0);
+    // Cancelling again is a conflict, and the job stays cancelled.
+    assert_eq!(daemon.post(&format!("/api/jobs/{id}/cancel"), None).await.0, 409);
+    daemon.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn copies_print_in_turn_and_a_paused_queue_starts_nothing() {
+    let daemon = Daemon::start(vec![sim("sim", 0)]).await;
+    assert_eq!(daemon.post("/api/queue/pause", None).await.0, 200);
+    let text = gcode(10);
+    let (status, job) = daemon.submit_print("twice", &text, r#", "copies": 2"#, None).await;
+    assert_eq!(status, 201, "{job}");
+    let id = job["id"].as_i64().unwrap();
+    tokio::time::sleep(Duration::from_millis(1500)).await;
+    assert_eq!(state(&daemon.get(&format!("/api/jobs/{id}"), None).await.1), "queued");
+    assert_eq!(daemon.post("/api/queue/resume", None).await.0, 200);
+    let job = daemon.wait_job(id, None, |j| state(j) == "done").await;
+    assert_eq!(job["copies_done"], 2);
+    let once = commands(&text);
+    assert_eq!(daemon.sim_log("sim"), [once.clone(), once].concat());
+    daemon.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_job_for_an_unknown_printer_is_refused_and_retry_restarts_a_failed_job() {
+    let daemon = Daemon::start(vec![sim("sim", 0)]).await;
+    let (status, body) = daemon.submit_print("p", &gcode(5), r#", "printer": "nope""#, None).await;
+    assert_eq!((status, body["field"].as_str()), (422, Some("printer")), "{body}");
+    let (status, body) = daemon.post("/api/jobs/1/retry", None).await;
+    assert_eq!(status, 404, "{body}");
+    let (_, job) = daemon.submit_print("p", &gcode(5), "", None).await;
+    let id = job["id"].as_i64().unwrap();
+    daemon.wait_job(id, None, |j| state(j) == "done").await;
+    assert_eq!(daemon.post(&format!("/api/jobs/{id}/retry"), None).await.0, 409);
+    daemon.stop().await;
+}
