@@ -3,6 +3,8 @@ use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
 
+use crate::daemon_cli::{ClientArgs, JobArgs, JobsArgs, RunArgs, ServeArgs, SubmitArgs, UsersCommand};
+
 #[derive(Debug, Parser)]
 #[command(name = "dualtile", version, about, long_about = None, propagate_version = true)]
 pub struct Cli {
@@ -21,6 +23,23 @@ pub enum Command {
     /// List, show and check printer, cutter and material profiles.
     #[command(subcommand)]
     Profiles(ProfilesCommand),
+    /// Run the maker-space daemon: job queue, printers, HTTP API.
+    Serve(ServeArgs),
+    /// Manage the daemon's users and their API keys.
+    #[command(subcommand)]
+    Users(UsersCommand),
+    /// Send a job spec or a G-code file to the daemon's queue.
+    Submit(SubmitArgs),
+    /// List the daemon's jobs.
+    Jobs(JobsArgs),
+    /// Show one job.
+    Job(JobArgs),
+    /// Cancel a job (stops its print with the profile's cancel G-code).
+    Cancel(JobArgs),
+    /// List the daemon's printers.
+    Printers(ClientArgs),
+    /// Run a job locally, without a daemon, with whichever pipeline stages this build has.
+    Run(RunArgs),
 }
 
 #[derive(Debug, Subcommand)]

@@ -2,6 +2,7 @@
 //! functions; the work itself lives in the library crates.
 mod cli;
 mod commands;
+mod daemon_cli;
 mod failure;
 
 use std::process::ExitCode;

@@ -1,5 +1,8 @@
 //! One module per subcommand; each turns parsed arguments into library calls.
+mod client;
 mod profiles;
+mod run;
+mod serve;
 
 use crate::cli::Command;
 use crate::failure::Failure;
@@ -7,5 +10,13 @@ use crate::failure::Failure;
 pub fn run(command: Command) -> Result<(), Failure> {
     match command {
         Command::Profiles(command) => profiles::run(command),
+        Command::Serve(args) => serve::serve(&args),
+        Command::Users(command) => serve::users(command),
+        Command::Submit(args) => client::submit(args),
+        Command::Jobs(args) => client::jobs(&args),
+        Command::Job(args) => client::job(&args),
+        Command::Cancel(args) => client::cancel(&args),
+        Command::Printers(args) => client::printers(&args),
+        Command::Run(args) => run::run(args),
     }
 }
