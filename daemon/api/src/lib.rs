@@ -7,6 +7,7 @@ pub mod auth;
 pub mod config;
 pub mod error;
 pub mod events;
+pub mod marlin;
 pub mod octoprint;
 pub mod pipeline;
 pub mod printer;

@@ -111,6 +111,14 @@ impl PrinterHandle {
         self.commands.send(command).await.is_ok()
     }
 
+    pub(crate) fn from_parts(
+        name: String,
+        commands: mpsc::Sender<Command>,
+        status: watch::Receiver<PrinterStatus>,
+    ) -> Self {
+        Self { name, commands, status }
+    }
+
     /// A handle for a printer we cannot drive: always offline.
     pub fn offline(status: PrinterStatus) -> Self {
         let (commands, mut rx) = mpsc::channel(1);

@@ -169,19 +169,7 @@ pub async fn start(options: Options, pipeline: Arc<dyn Pipeline>) -> Result<Runn
             sim_logs.insert(config.name.clone(), link.log());
             printer::spawn(setup, link, reports_tx.clone())
         } else {
-            // Serial printing arrives with the Marlin streaming driver; until
-            // then a configured serial printer is shown, honestly, as offline.
-            PrinterHandle::offline(PrinterStatus {
-                name: config.name.clone(),
-                kind: "fdm".into(),
-                profile: config.profile.clone(),
-                port: config.port.clone(),
-                state: PrinterState::Offline,
-                job: None,
-                progress: 0.0,
-                temperatures: printer::Temperatures::default(),
-                message: Some("serial printers need the Marlin streaming driver, which this build lacks".into()),
-            })
+            serial_printer(setup, profile, config, reports_tx.clone())
         };
         forward_status(&handle, events.clone());
         printers.insert(config.name.clone(), handle);
@@ -208,6 +196,44 @@ pub async fn start(options: Options, pipeline: Arc<dyn Pipeline>) -> Result<Runn
             .await
     });
     Ok(Running { addr, recovery, sim_logs, stop, server, scheduler })
+}
+
+/// A printer on a serial port, driven by the Marlin driver. A port that
+/// cannot be opened (unplugged, wrong path) shows as offline with the reason,
+/// and the daemon runs on.
+fn serial_printer(
+    setup: PrinterSetup,
+    profile: &dualtile_profiles::FdmPrinter,
+    config: &PrinterConfig,
+    reports: mpsc::Sender<printer::Report>,
+) -> PrinterHandle {
+    let host = match crate::marlin::host_config(profile) {
+        Ok(host) => host,
+        Err(e) => return offline(&setup, e),
+    };
+    let baud = config.baud.unwrap_or(profile.firmware.baud_rate);
+    let transport = match dualtile_marlin::transport::SerialTransport::open(std::path::Path::new(&config.port), baud) {
+        Ok(t) => t,
+        Err(e) => return offline(&setup, format!("cannot open {}: {e}", config.port)),
+    };
+    let fallback = setup.clone();
+    crate::marlin::spawn(setup, Box::new(transport), host, reports)
+        .unwrap_or_else(|e| offline(&fallback, format!("cannot start the printer driver on {}: {e}", config.port)))
+}
+
+fn offline(setup: &PrinterSetup, message: String) -> PrinterHandle {
+    tracing::error!(printer = %setup.name, "{message}");
+    PrinterHandle::offline(PrinterStatus {
+        name: setup.name.clone(),
+        kind: "fdm".into(),
+        profile: setup.profile.clone(),
+        port: setup.port.clone(),
+        state: PrinterState::Offline,
+        job: None,
+        progress: 0.0,
+        temperatures: printer::Temperatures::default(),
+        message: Some(message),
+    })
 }
 
 fn forward_status(handle: &PrinterHandle, events: broadcast::Sender<Event>) {

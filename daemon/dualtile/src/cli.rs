@@ -40,6 +40,10 @@ pub enum Command {
     Printers(ClientArgs),
     /// Run a job locally, without a daemon, with whichever pipeline stages this build has.
     Run(RunArgs),
+    /// Stream a G-code file to a Marlin printer over serial.
+    Stream(crate::commands::stream::StreamArgs),
+    /// Run a simulated Marlin printer on a pseudo-terminal.
+    SimPrinter(crate::commands::sim_printer::SimPrinterArgs),
 }
 
 #[derive(Debug, Subcommand)]

@@ -3,6 +3,8 @@ mod client;
 mod profiles;
 mod run;
 mod serve;
+pub mod sim_printer;
+pub mod stream;
 
 use crate::cli::Command;
 use crate::failure::Failure;
@@ -18,5 +20,7 @@ pub fn run(command: Command) -> Result<(), Failure> {
         Command::Cancel(args) => client::cancel(&args),
         Command::Printers(args) => client::printers(&args),
         Command::Run(args) => run::run(args),
+        Command::Stream(args) => stream::run(&args),
+        Command::SimPrinter(args) => sim_printer::run(&args),
     }
 }

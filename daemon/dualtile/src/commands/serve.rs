@@ -62,6 +62,9 @@ pub fn serve(args: &ServeArgs) -> Result<(), Failure> {
     };
     let runtime = tokio::runtime::Runtime::new().context("starting the async runtime")?;
     runtime.block_on(async move {
+        // Listen for signals before telling anyone we are up: a SIGTERM
+        // right after readiness must already be a clean stop.
+        let stop = stop_signals()?;
         let running = dualtile_api::start(options, Arc::new(MissingStages)).await.map_err(|e| match e {
             dualtile_api::ServeError::Store(e) => Failure::Internal(e.into()),
             other => Failure::user(other),
@@ -71,7 +74,7 @@ pub fn serve(args: &ServeArgs) -> Result<(), Failure> {
         println!("listening on http://{}", running.addr);
         notify(&[sd_notify::NotifyState::Ready]);
         spawn_watchdog();
-        wait_for_stop().await?;
+        stop.await;
         tracing::info!("stopping: no new requests; making running prints safe");
         notify(&[sd_notify::NotifyState::Stopping]);
         running.shutdown().await;
@@ -103,15 +106,18 @@ fn spawn_watchdog() {
     });
 }
 
-async fn wait_for_stop() -> Result<(), Failure> {
+/// A future that completes on SIGTERM or SIGINT; the handlers are installed
+/// when this returns.
+fn stop_signals() -> Result<impl std::future::Future<Output = ()>, Failure> {
     use tokio::signal::unix::{SignalKind, signal};
     let mut term = signal(SignalKind::terminate()).context("listening for SIGTERM")?;
     let mut int = signal(SignalKind::interrupt()).context("listening for SIGINT")?;
-    tokio::select! {
-        _ = term.recv() => tracing::info!("SIGTERM"),
-        _ = int.recv() => tracing::info!("SIGINT"),
-    }
-    Ok(())
+    Ok(async move {
+        tokio::select! {
+            _ = term.recv() => tracing::info!("SIGTERM"),
+            _ = int.recv() => tracing::info!("SIGINT"),
+        }
+    })
 }
 
 pub fn users(command: UsersCommand) -> Result<(), Failure> {
