@@ -108,7 +108,7 @@ fn spawn_watchdog() {
 
 /// A future that completes on SIGTERM or SIGINT; the handlers are installed
 /// when this returns.
-fn stop_signals() -> Result<impl std::future::Future<Output = ()>, Failure> {
+fn stop_signals() -> Result<impl Future<Output = ()>, Failure> {
     use tokio::signal::unix::{SignalKind, signal};
     let mut term = signal(SignalKind::terminate()).context("listening for SIGTERM")?;
     let mut int = signal(SignalKind::interrupt()).context("listening for SIGINT")?;
