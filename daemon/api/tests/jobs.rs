@@ -198,3 +198,25 @@ async fn a_job_for_an_unknown_printer_is_refused_and_retry_restarts_a_failed_job
     assert_eq!(daemon.post(&format!("/api/jobs/{id}/retry"), None).await.0, 409);
     daemon.stop().await;
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn stopping_the_daemon_mid_print_sends_the_cancel_gcode_and_marks_the_job_interrupted() {
+    let daemon = Daemon::start(vec![sim("sim", 2)]).await;
+    let (_, job) = daemon.submit_print("long", &gcode(2000), "", None).await;
+    let id = job["id"].as_i64().unwrap();
+    daemon.wait_job(id, None, |j| state(j) == "printing").await;
+    tokio::time::sleep(Duration::from_millis(50)).await;
+    let log = daemon.running.as_ref().unwrap().sim_logs["sim"].clone();
+    let data = daemon.data.path().to_owned();
+    let Daemon { running, data: _keep, .. } = daemon;
+    // What SIGTERM does in `dualtile serve`.
+    running.unwrap().shutdown().await;
+    let cancel =
+        commands(dualtile_profiles::ProfileSet::builtin().unwrap().fdm_printer("prusa-mk3s").unwrap().cancel_gcode());
+    assert!(log.lines().ends_with(&cancel), "no cancel G-code at shutdown");
+    let (store, recovery) = dualtile_queue::Store::open(&data).unwrap();
+    assert!(recovery.interrupted.is_empty(), "the stop should have recorded the job itself: {recovery:?}");
+    let job = store.get(id).unwrap();
+    assert_eq!(job.state, dualtile_queue::JobState::Interrupted, "{job:?}");
+    assert!(job.message.unwrap().contains("cancel G-code was sent"));
+}
