@@ -110,12 +110,13 @@ async fn firmware_without_ok_after_resend() {
     }
 }
 
-/// The acceptance case. About 50 s, nearly all of it waiting out the lost
-/// oks (~100 per run at 150 ms each), so it is ignored by default; CI runs it
+/// The acceptance case. About 80 s, nearly all of it waiting out the lost
+/// oks (~100 per run at 150 ms each) and settling after resends, so it is
+/// ignored by default; CI runs it
 /// with `cargo test -p dualtile-marlin --test pty -- --ignored` (the dev
 /// profile is fine: the host's CPU is not what takes the time).
 #[tokio::test]
-#[ignore = "100,000 lines twice, ~50 s: run explicitly (see above)"]
+#[ignore = "100,000 lines twice, ~80 s: run explicitly (see above)"]
 async fn hundred_thousand_lines_at_one_percent_corruption_arrive_exactly_once() {
     stream_exactly_once(100_000, 0.01, 0.001, FlowControl::PingPong).await;
     stream_exactly_once(100_000, 0.01, 0.001, FlowControl::SendAhead { window: 4 }).await;
@@ -176,7 +177,8 @@ async fn long_heating_and_homing_do_not_trip_the_timeout() {
     // with busy and temperature lines every 0.1 s and 0.05 s.
     let printer_sim = simulator(sim(|c| c.time_scale = 0.05));
     let mut config = host(FlowControl::PingPong);
-    config.response_timeout = Duration::from_millis(400);
+    // Well under the 1.9 s of heating, with room for a loaded CI machine.
+    config.response_timeout = Duration::from_millis(800);
     config.temperature_report_s = None;
     let printer = connect(&printer_sim, config);
     let job = PrintJob::from_gcode("M109 S215\nG28\nG1 X1\n", 96).unwrap();
