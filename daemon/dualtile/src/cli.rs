@@ -3,6 +3,8 @@ use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
 
+use crate::daemon_cli::{ClientArgs, JobArgs, JobsArgs, RunArgs, ServeArgs, SubmitArgs, UsersCommand};
+
 #[derive(Debug, Parser)]
 #[command(name = "dualtile", version, about, long_about = None, propagate_version = true)]
 pub struct Cli {
@@ -25,6 +27,23 @@ pub enum Command {
     Tile(crate::commands::tile::TileArgs),
     /// Rank library shapes as the best hollow partner for PRIMARY and tile the best few.
     Suggest(crate::commands::tile::SuggestArgs),
+    /// Run the maker-space daemon: job queue, printers, HTTP API.
+    Serve(ServeArgs),
+    /// Manage the daemon's users and their API keys.
+    #[command(subcommand)]
+    Users(UsersCommand),
+    /// Send a job spec or a G-code file to the daemon's queue.
+    Submit(SubmitArgs),
+    /// List the daemon's jobs.
+    Jobs(JobsArgs),
+    /// Show one job.
+    Job(JobArgs),
+    /// Cancel a job (stops its print with the profile's cancel G-code).
+    Cancel(JobArgs),
+    /// List the daemon's printers.
+    Printers(ClientArgs),
+    /// Run a job locally, without a daemon, with whichever pipeline stages this build has.
+    Run(RunArgs),
     /// Stream a G-code file to a Marlin printer over serial.
     Stream(crate::commands::stream::StreamArgs),
     /// Run a simulated Marlin printer on a pseudo-terminal.

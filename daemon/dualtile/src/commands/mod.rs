@@ -1,5 +1,8 @@
 //! One module per subcommand; each turns parsed arguments into library calls.
+mod client;
 mod profiles;
+mod run;
+mod serve;
 pub mod sim_printer;
 pub mod stream;
 pub mod tile;
@@ -12,6 +15,14 @@ pub fn run(command: Command) -> Result<(), Failure> {
         Command::Profiles(command) => profiles::run(command),
         Command::Tile(args) => tile::run_tile(&args),
         Command::Suggest(args) => tile::run_suggest(&args),
+        Command::Serve(args) => serve::serve(&args),
+        Command::Users(command) => serve::users(command),
+        Command::Submit(args) => client::submit(args),
+        Command::Jobs(args) => client::jobs(&args),
+        Command::Job(args) => client::job(&args),
+        Command::Cancel(args) => client::cancel(&args),
+        Command::Printers(args) => client::printers(&args),
+        Command::Run(args) => run::run(args),
         Command::Stream(args) => stream::run(&args),
         Command::SimPrinter(args) => sim_printer::run(&args),
     }
