@@ -1,0 +1,88 @@
+//! DOFs and assembly / factorisation / solve times for meshes of about 10k, 50k and 200k tetrahedra.
+//!
+//! `cargo bench -p dualtile-fem` runs every case; `cargo bench -p dualtile-fem -- shell` only those whose name
+//! contains `shell`. Shell cases are what the pipeline runs (a curved wall, two layers through it); the solid box
+//! is the worst case for fill-in.
+use std::time::Instant;
+
+use dualtile_fem::generate::{box_mesh, half_cylinder};
+use dualtile_fem::{Elastic, ElementOrder, FemOptions, LoadCase, ShellOptions, TetMesh, analyse, extrude_shell};
+
+type Maker = Box<dyn Fn() -> (TetMesh, LoadCase)>;
+
+fn shell(nx: usize, nt: usize) -> TetMesh {
+    let s = half_cylinder(30.0, 120.0, nx, nt);
+    extrude_shell(&s, &vec![1.2; s.positions.len()], &ShellOptions::default()).unwrap().mesh
+}
+
+fn main() {
+    let filter: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with('-')).collect();
+    let cases: Vec<(&str, ElementOrder, Maker)> = vec![
+        ("shell-10k", ElementOrder::Quadratic, Box::new(|| (shell(41, 20), shell_case()))),
+        ("shell-50k", ElementOrder::Quadratic, Box::new(|| (shell(91, 46), shell_case()))),
+        ("shell-200k", ElementOrder::Quadratic, Box::new(|| (shell(183, 91), shell_case()))),
+        ("shell-10k", ElementOrder::Linear, Box::new(|| (shell(41, 20), shell_case()))),
+        ("shell-50k", ElementOrder::Linear, Box::new(|| (shell(91, 46), shell_case()))),
+        ("shell-200k", ElementOrder::Linear, Box::new(|| (shell(183, 91), shell_case()))),
+        (
+            "solid-10k",
+            ElementOrder::Linear,
+            Box::new(|| (box_mesh([0.0; 3], [60.0, 20.0, 20.0], [36, 7, 7]), solid_case())),
+        ),
+        (
+            "solid-50k",
+            ElementOrder::Linear,
+            Box::new(|| (box_mesh([0.0; 3], [60.0, 20.0, 20.0], [60, 12, 12]), solid_case())),
+        ),
+        (
+            "solid-200k",
+            ElementOrder::Linear,
+            Box::new(|| (box_mesh([0.0; 3], [60.0, 20.0, 20.0], [96, 19, 19]), solid_case())),
+        ),
+        (
+            "solid-10k",
+            ElementOrder::Quadratic,
+            Box::new(|| (box_mesh([0.0; 3], [60.0, 20.0, 20.0], [36, 7, 7]), solid_case())),
+        ),
+    ];
+    println!(
+        "{:<11} {:<9} {:>7} {:>7} {:>8} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9}",
+        "case", "order", "tets", "nodes", "dofs", "nnz(K)", "mesh_s", "asm_s", "symb_s", "num_s", "total_s", "vM_MPa"
+    );
+    for (name, order, make) in &cases {
+        let label = format!("{name}-{order:?}").to_lowercase();
+        if !filter.is_empty() && !filter.iter().any(|f| label.contains(f.as_str())) {
+            continue;
+        }
+        let t = Instant::now();
+        let (mesh, case) = make();
+        let mesh_s = t.elapsed().as_secs_f64();
+        let mut o = FemOptions::default();
+        o.order = *order;
+        let a = analyse(&mesh, &case, &Elastic::pla(), &o).expect("bench case solves");
+        let s = a.report.stats;
+        println!(
+            "{:<11} {:<9} {:>7} {:>7} {:>8} {:>9} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>9.3}",
+            name,
+            format!("{order:?}").to_lowercase(),
+            s.elements,
+            s.nodes,
+            s.dofs,
+            s.nnz,
+            mesh_s,
+            s.assembly_s,
+            s.symbolic_s,
+            s.numeric_s,
+            s.total_s,
+            a.report.max_von_mises_mpa
+        );
+    }
+}
+
+fn shell_case() -> LoadCase {
+    LoadCase::parse(&["z<=0.7"], &["pressure=0.01"]).unwrap()
+}
+
+fn solid_case() -> LoadCase {
+    LoadCase::parse(&["x<=0"], &["force=0,0,-100@x>=60"]).unwrap()
+}

@@ -1,0 +1,16 @@
+//! Every tolerance of the FEM crate, in one place. Relative values are fractions of the mesh's bounding-box diagonal
+//! (lengths) or of its cube (volumes).
+
+/// A tetrahedron with |volume| below this × diag³ is rejected as degenerate.
+pub const DEGENERATE_VOLUME_REL: f64 = 1e-15;
+
+/// Region comparisons (`z<=2`) accept points this far (× diag) on the wrong side, so nodes that lie on the plane
+/// up to round-off are included.
+pub const REGION_REL: f64 = 1e-9;
+
+/// Smallest eigenvalue (relative to the largest) of the 6×6 rigid-mode Gram matrix of a component's supports
+/// below which the component is reported as free to move.
+pub const RIGID_MODE_REL: f64 = 1e-10;
+
+/// Relative residual ‖K u − f‖ / ‖f‖ above which a solve is reported as numerically singular.
+pub const RESIDUAL_REL: f64 = 1e-6;

@@ -1,0 +1,273 @@
+//! The solver against closed-form elasticity: cantilever (Euler–Bernoulli), plate in tension, thick sphere (Lamé).
+use dualtile_fem::generate::{box_mesh, icosphere};
+use dualtile_fem::{
+    Discretization, Elastic, ElementOrder, FemError, FemOptions, LoadCase, NodalBc, ShellOptions, TetMesh, analyse,
+    extrude_shell, solve,
+};
+
+fn opts(order: ElementOrder) -> FemOptions {
+    let mut o = FemOptions::default();
+    o.order = order;
+    o
+}
+
+struct Beam {
+    l: f64,
+    b: f64,
+    h: f64,
+    p: f64,
+}
+
+impl Beam {
+    const fn standard() -> Self {
+        Self { l: 100.0, b: 10.0, h: 5.0, p: 20.0 }
+    }
+    fn inertia(&self) -> f64 {
+        self.b * self.h.powi(3) / 12.0
+    }
+    fn tip_deflection(&self, e: f64) -> f64 {
+        self.p * self.l.powi(3) / (3.0 * e * self.inertia())
+    }
+    /// Surface bending stress at distance `x` from the clamp: 6 P (L − x) / (b h²).
+    fn bending_stress(&self, x: f64) -> f64 {
+        6.0 * self.p * (self.l - x) / (self.b * self.h * self.h)
+    }
+    fn mesh(&self, div: [usize; 3]) -> TetMesh {
+        box_mesh([0.0; 3], [self.l, self.b, self.h], div)
+    }
+    fn case(&self) -> LoadCase {
+        LoadCase::parse(&["x<=0"], &[format!("force=0,0,-{}@x>={}", self.p, self.l).as_str()]).unwrap()
+    }
+}
+
+/// Mean vertical displacement of the free end's nodes.
+fn tip(a: &dualtile_fem::Analysis, l: f64) -> f64 {
+    let (sum, n) = a
+        .disc
+        .nodes
+        .iter()
+        .zip(&a.solution.displacement)
+        .filter(|(p, _)| p[0] >= l - 1e-9)
+        .fold((0.0, 0), |(s, n), (_, u)| (s + u[2], n + 1));
+    -sum / f64::from(n)
+}
+
+#[test]
+fn cantilever_quadratic_tip_deflection_and_bending_stress() {
+    let beam = Beam::standard();
+    let m = Elastic::pla();
+    let a = analyse(&beam.mesh([20, 2, 2]), &beam.case(), &m, &opts(ElementOrder::Quadratic)).unwrap();
+    let exact = beam.tip_deflection(m.youngs_modulus_mpa);
+    let got = tip(&a, beam.l);
+    assert!((got / exact - 1.0).abs() < 0.05, "tip {got} vs PL³/3EI {exact}");
+    assert!((a.report.total_force_n[2] + beam.p).abs() < 1e-9);
+    // Bending stress on the top and bottom faces, away from the clamp (x from 0.25 L to 0.6 L).
+    let mut checked = 0;
+    for (p, vm) in a.disc.nodes.iter().zip(&a.solution.nodal_von_mises) {
+        let on_face = p[2] <= 1e-9 || p[2] >= beam.h - 1e-9;
+        if on_face && p[0] >= 0.25 * beam.l && p[0] <= 0.6 * beam.l && p[1] > 0.0 && p[1] < beam.b {
+            let exact = beam.bending_stress(p[0]);
+            assert!((vm / exact - 1.0).abs() < 0.10, "x={} vm {vm} vs 6P(L-x)/bh² {exact}", p[0]);
+            checked += 1;
+        }
+    }
+    assert!(checked >= 10, "only {checked} surface nodes checked");
+    // The maximum sits at the clamp, where the root stress 6PL/bh² is exceeded by the clamp's stress raiser.
+    assert!(a.report.max_von_mises_at[0] < 0.1 * beam.l);
+    assert!(a.report.max_von_mises_mpa > 0.9 * beam.bending_stress(0.0));
+}
+
+/// Why quadratic is the default: linear tetrahedra with two layers through the depth lock in bending.
+#[test]
+fn linear_tetrahedra_lock_in_bending_quadratic_do_not() {
+    let beam = Beam::standard();
+    let m = Elastic::pla();
+    let exact = beam.tip_deflection(m.youngs_modulus_mpa);
+    let lin = tip(&analyse(&beam.mesh([20, 2, 2]), &beam.case(), &m, &opts(ElementOrder::Linear)).unwrap(), beam.l);
+    let quad = tip(&analyse(&beam.mesh([10, 1, 1]), &beam.case(), &m, &opts(ElementOrder::Quadratic)).unwrap(), beam.l);
+    eprintln!("tip/exact: linear 20x2x2 {:.3}, quadratic 10x1x1 {:.3}", lin / exact, quad / exact);
+    assert!(lin / exact < 0.7, "linear should lock: {}", lin / exact);
+    assert!((quad / exact - 1.0).abs() < 0.08, "quadratic even on one element layer: {}", quad / exact);
+}
+
+/// Tip deflection error falls under refinement for both element orders (convergence).
+#[test]
+fn cantilever_converges_under_refinement() {
+    let beam = Beam::standard();
+    let m = Elastic::pla();
+    let exact = beam.tip_deflection(m.youngs_modulus_mpa);
+    for (order, divs) in [
+        (ElementOrder::Linear, vec![[10, 1, 1], [20, 2, 2], [40, 4, 4]]),
+        (ElementOrder::Quadratic, vec![[5, 1, 1], [10, 1, 1], [20, 2, 2]]),
+    ] {
+        let errors: Vec<f64> = divs
+            .iter()
+            .map(|d| {
+                let a = analyse(&beam.mesh(*d), &beam.case(), &m, &opts(order)).unwrap();
+                (tip(&a, beam.l) / exact - 1.0).abs()
+            })
+            .collect();
+        eprintln!("{order:?} tip errors {errors:?}");
+        assert!(errors.windows(2).all(|w| w[1] < w[0]), "{order:?}: {errors:?}");
+    }
+}
+
+#[test]
+fn plate_in_uniaxial_tension_has_uniform_stress() {
+    let (l, w, t, f) = (20.0, 10.0, 2.0, 1000.0);
+    let mesh = box_mesh([0.0; 3], [l, w, t], [8, 4, 2]);
+    // Rollers on x = 0 and two points that stop the remaining rigid motions without resisting contraction.
+    let case = LoadCase::parse(
+        &["x<=0:x", "x<=0&y<=0&z<=0:yz", "x<=0&y>=10&z<=0:z"],
+        &[format!("force={f},0,0@x>={l}").as_str()],
+    )
+    .unwrap();
+    let m = Elastic::pla();
+    for order in [ElementOrder::Linear, ElementOrder::Quadratic] {
+        let a = analyse(&mesh, &case, &m, &opts(order)).unwrap();
+        let sigma = f / (w * t);
+        for vm in &a.solution.element_von_mises {
+            assert!((vm / sigma - 1.0).abs() < 1e-6, "{order:?}: {vm} vs F/A {sigma}");
+        }
+        let stretch = sigma * l / m.youngs_modulus_mpa;
+        // Free lateral contraction: u_y = −ν σ y / E (the y = 0 corner holds y).
+        let contraction = -m.poisson_ratio * sigma * w / m.youngs_modulus_mpa;
+        for (p, u) in a.disc.nodes.iter().zip(&a.solution.displacement) {
+            if p[1] >= w - 1e-9 {
+                assert!((u[1] / contraction - 1.0).abs() < 1e-6, "{order:?}: u_y {} vs {contraction}", u[1]);
+            }
+        }
+        let end_ux: Vec<f64> = a
+            .disc
+            .nodes
+            .iter()
+            .zip(&a.solution.displacement)
+            .filter(|(p, _)| p[0] >= l - 1e-9)
+            .map(|(_, u)| u[0])
+            .collect();
+        assert!(end_ux.iter().all(|u| (u / stretch - 1.0).abs() < 1e-6), "{order:?} {end_ux:?}");
+    }
+}
+
+/// Thick-walled sphere, inner radius a, outer b, internal pressure p (Lamé): σ_θ − σ_r = 3 p a³ b³ / (2 (b³ − a³) r³)
+/// is the von Mises stress, and u_r(r) = p a³ / (E (b³ − a³)) ((1 − 2ν) r + (1 + ν) b³ / (2 r²)).
+#[test]
+fn thick_sphere_under_internal_pressure_matches_lame() {
+    let (a_in, b_out, p) = (10.0, 20.0, 5.0);
+    let surface = icosphere(0.5 * (a_in + b_out), 2);
+    let solid =
+        extrude_shell(&surface, &vec![b_out - a_in; surface.positions.len()], &ShellOptions::with_layers(4)).unwrap();
+    let mesh = solid.mesh;
+    let m = Elastic::pla();
+    let case: LoadCase =
+        serde_json::from_str(r#"{"supports":[],"loads":[{"kind":"pressure","mpa":5.0,"surface":"inner"}]}"#).unwrap();
+    let disc = Discretization::new(&mesh, ElementOrder::Quadratic);
+    let mut bc = NodalBc::resolve(&mesh, &disc, &case, &m).unwrap();
+    // The load is self-equilibrated: hold three outer nodes just enough (3-2-1) to stop rigid motion.
+    let pick = |dir: [f64; 3]| {
+        (0..mesh.nodes.len())
+            .filter(|&n| mesh.outer[n])
+            .max_by(|&i, &j| {
+                let d = |k: usize| mesh.nodes[k].iter().zip(dir).map(|(a, b)| a * b).sum::<f64>();
+                d(i).total_cmp(&d(j))
+            })
+            .unwrap()
+    };
+    bc.fixed[pick([1.0, 0.0, 0.0])] = [true; 3];
+    bc.fixed[pick([-1.0, 0.0, 0.0])] = [false, true, true];
+    bc.fixed[pick([0.0, 1.0, 0.0])] = [false, false, true];
+    let total = bc.total_force();
+    assert!(
+        total.iter().all(|c| c.abs() < 1e-9 * p * a_in * a_in),
+        "pressure on a closed surface sums to zero: {total:?}"
+    );
+    let s = solve(&disc, &m, &bc).unwrap();
+    let k = p * a_in.powi(3) / (b_out.powi(3) - a_in.powi(3));
+    let vm_exact = |r: f64| 1.5 * k * b_out.powi(3) / r.powi(3);
+    let ur_exact = |r: f64| {
+        k / m.youngs_modulus_mpa
+            * ((1.0 - 2.0 * m.poisson_ratio) * r + (1.0 + m.poisson_ratio) * b_out.powi(3) / (2.0 * r * r))
+    };
+    let mean_u = s.displacement[..mesh.nodes.len()]
+        .iter()
+        .fold([0.0; 3], |acc, u| [acc[0] + u[0], acc[1] + u[1], acc[2] + u[2]])
+        .map(|c| c / mesh.nodes.len() as f64);
+    let mut worst_vm = 0.0f64;
+    let mut worst_u = 0.0f64;
+    for n in 0..mesh.nodes.len() {
+        let x = mesh.nodes[n];
+        let r = (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt();
+        let dir = x.map(|c| c / r);
+        let u = s.displacement[n];
+        let ur: f64 = (0..3).map(|c| (u[c] - mean_u[c]) * dir[c]).sum();
+        worst_u = worst_u.max((ur / ur_exact(r) - 1.0).abs());
+        // Mid-wall and outer nodes; the inner surface is checked more loosely below.
+        if !mesh.inner[n] {
+            worst_vm = worst_vm.max((s.nodal_von_mises[n] / vm_exact(r) - 1.0).abs());
+        }
+    }
+    let inner_mean: f64 = (0..mesh.nodes.len()).filter(|&n| mesh.inner[n]).map(|n| s.nodal_von_mises[n]).sum::<f64>()
+        / (0..mesh.nodes.len()).filter(|&n| mesh.inner[n]).count() as f64;
+    eprintln!(
+        "Lamé: worst u_r error {worst_u:.4}, worst von Mises error {worst_vm:.4}, inner mean {inner_mean:.3} vs {:.3}",
+        vm_exact(a_in)
+    );
+    assert!(worst_u < 0.05, "radial displacement error {worst_u}");
+    assert!(worst_vm < 0.10, "von Mises error {worst_vm}");
+    assert!((inner_mean / vm_exact(a_in) - 1.0).abs() < 0.10);
+}
+
+#[test]
+fn under_constrained_cases_are_refused_with_a_reason() {
+    let mesh = box_mesh([0.0; 3], [10.0, 4.0, 4.0], [5, 2, 2]);
+    let m = Elastic::pla();
+    let o = FemOptions::default();
+    let load = ["force=0,0,-10@x>=10"];
+    let nothing = LoadCase::parse::<&str>(&[], &load).unwrap();
+    assert!(matches!(analyse(&mesh, &nothing, &m, &o), Err(FemError::NothingFixed)));
+    // All fixed nodes on one line (the edge x = 0, z = 0): the part can still turn about it.
+    let line = LoadCase::parse(&["x<=0&z<=0"], &load).unwrap();
+    match analyse(&mesh, &line, &m, &o) {
+        Err(FemError::RigidBodyMotion { free_modes, .. }) => assert_eq!(free_modes, 1),
+        other => panic!("{other:?}"),
+    }
+    // Two separate blocks, only the first held: the second floats.
+    let other = box_mesh([20.0, 0.0, 0.0], [10.0, 4.0, 4.0], [5, 2, 2]);
+    let off = mesh.nodes.len() as u32;
+    let mut nodes = mesh.nodes.clone();
+    nodes.extend(other.nodes);
+    let mut tets = mesh.tets.clone();
+    tets.extend(other.tets.iter().map(|t| t.map(|v| v + off)));
+    let two = TetMesh::new(nodes, tets).unwrap();
+    let err = analyse(&two, &LoadCase::parse(&["x<=0"], &load).unwrap(), &m, &o).unwrap_err();
+    assert!(matches!(err, FemError::RigidBodyMotion { component: 1, free_modes: 6, .. }), "{err}");
+    assert!(err.to_string().contains("under-constrained"));
+    // A support or load that selects nothing says so.
+    let miss = LoadCase::parse(&["z<=-5"], &load).unwrap();
+    assert!(matches!(analyse(&mesh, &miss, &m, &o), Err(FemError::EmptySupport { .. })));
+    let miss = LoadCase::parse(&["x<=0"], &["force=0,0,-10@x>=50"]).unwrap();
+    assert!(analyse(&mesh, &miss, &m, &o).unwrap_err().to_string().contains("selects no face"));
+}
+
+#[test]
+fn shipped_pla_profile_feeds_the_solver() {
+    let set = dualtile_profiles::ProfileSet::builtin().unwrap();
+    let pla = set.material("pla").unwrap();
+    let e = Elastic::from_material("pla", &pla.profile).unwrap();
+    assert_eq!(e.yield_strength_mpa, 20.0);
+    assert!(e.youngs_modulus_mpa > 1000.0 && e.density_g_cm3 > 1.0);
+}
+
+/// Self-weight of a block: the support reaction equals the weight, ρ g V.
+#[test]
+fn gravity_load_totals_the_weight() {
+    let mesh = box_mesh([0.0; 3], [10.0, 10.0, 10.0], [2, 2, 2]);
+    let m = Elastic::pla();
+    let case = LoadCase::parse(&["z<=0"], &["gravity"]).unwrap();
+    for order in [ElementOrder::Linear, ElementOrder::Quadratic] {
+        let a = analyse(&mesh, &case, &m, &opts(order)).unwrap();
+        let weight = 1.24e-9 * 9810.0 * 1000.0; // N
+        assert!((a.report.total_force_n[2] + weight).abs() < 1e-12, "{:?}", a.report.total_force_n);
+        assert!(a.report.max_von_mises_mpa > 0.0 && a.report.max_von_mises_mpa < 1e-3);
+    }
+}
