@@ -271,3 +271,114 @@ fn gravity_load_totals_the_weight() {
         assert!(a.report.max_von_mises_mpa > 0.0 && a.report.max_von_mises_mpa < 1e-3);
     }
 }
+
+/// Heavier refinement (run with `cargo test --release -p dualtile-fem -- --ignored`): the quadratic cantilever
+/// tip error falls below 1 % and the Lamé sphere's inner-surface stress below 3 % on finer meshes.
+#[test]
+#[ignore = "seconds in release, too slow for the dev-profile suite"]
+fn refined_meshes_converge_further() {
+    let beam = Beam::standard();
+    let m = Elastic::pla();
+    let a = analyse(&beam.mesh([40, 4, 4]), &beam.case(), &m, &opts(ElementOrder::Quadratic)).unwrap();
+    let err = (tip(&a, beam.l) / beam.tip_deflection(m.youngs_modulus_mpa) - 1.0).abs();
+    eprintln!("cantilever 40x4x4 quadratic: tip error {err:.4}, {} dofs", a.report.dofs);
+    assert!(err < 0.01, "{err}");
+
+    let (a_in, b_out, p) = (10.0, 20.0, 5.0);
+    let surface = icosphere(0.5 * (a_in + b_out), 3);
+    let mesh = extrude_shell(&surface, &vec![b_out - a_in; surface.positions.len()], &ShellOptions::with_layers(6))
+        .unwrap()
+        .mesh;
+    let case: LoadCase =
+        serde_json::from_str(r#"{"supports":[],"loads":[{"kind":"pressure","mpa":5.0,"surface":"inner"}]}"#).unwrap();
+    let disc = Discretization::new(&mesh, ElementOrder::Quadratic);
+    let mut bc = NodalBc::resolve(&mesh, &disc, &case, &m).unwrap();
+    let outer: Vec<usize> = (0..mesh.nodes.len()).filter(|&n| mesh.outer[n]).collect();
+    let along = |n: usize, k: usize| mesh.nodes[n][k];
+    let xmax = *outer.iter().max_by(|&&i, &&j| along(i, 0).total_cmp(&along(j, 0))).unwrap();
+    let xmin = *outer.iter().min_by(|&&i, &&j| along(i, 0).total_cmp(&along(j, 0))).unwrap();
+    let ymax = *outer.iter().max_by(|&&i, &&j| along(i, 1).total_cmp(&along(j, 1))).unwrap();
+    bc.fixed[xmax] = [true; 3];
+    bc.fixed[xmin] = [false, true, true];
+    bc.fixed[ymax] = [false, false, true];
+    let s = solve(&disc, &m, &bc).unwrap();
+    let k = p * a_in.powi(3) / (b_out.powi(3) - a_in.powi(3));
+    let exact = 1.5 * k * b_out.powi(3) / a_in.powi(3);
+    let inner: Vec<f64> = (0..mesh.nodes.len()).filter(|&n| mesh.inner[n]).map(|n| s.nodal_von_mises[n]).collect();
+    let mean = inner.iter().sum::<f64>() / inner.len() as f64;
+    eprintln!("Lamé level 3, 6 layers: inner von Mises {mean:.3} vs {exact:.3}, {} dofs", s.stats.dofs);
+    assert!((mean / exact - 1.0).abs() < 0.03);
+}
+
+mod invariance {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn rotation(ax: f64, ay: f64, az: f64) -> [[f64; 3]; 3] {
+        let (sx, cx) = ax.sin_cos();
+        let (sy, cy) = ay.sin_cos();
+        let (sz, cz) = az.sin_cos();
+        let rx = [[1.0, 0.0, 0.0], [0.0, cx, -sx], [0.0, sx, cx]];
+        let ry = [[cy, 0.0, sy], [0.0, 1.0, 0.0], [-sy, 0.0, cy]];
+        let rz = [[cz, -sz, 0.0], [sz, cz, 0.0], [0.0, 0.0, 1.0]];
+        let mul = |a: [[f64; 3]; 3], b: [[f64; 3]; 3]| {
+            let mut c = [[0.0; 3]; 3];
+            for i in 0..3 {
+                for j in 0..3 {
+                    c[i][j] = (0..3).map(|k| a[i][k] * b[k][j]).sum();
+                }
+            }
+            c
+        };
+        mul(rz, mul(ry, rx))
+    }
+
+    fn apply(r: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
+        [0, 1, 2].map(|i| (0..3).map(|k| r[i][k] * v[k]).sum())
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(6))]
+        /// Moving and turning the part with its loads changes neither the von Mises field nor |u|, and reversing
+        /// the node numbering of the mesh changes nothing either.
+        #[test]
+        fn stress_is_invariant_under_rigid_motion_and_renumbering(
+            ax in -3.2f64..3.2, ay in -3.2f64..3.2, az in -3.2f64..3.2, t in -50.0f64..50.0, quadratic: bool,
+        ) {
+            let order = if quadratic { ElementOrder::Quadratic } else { ElementOrder::Linear };
+            let mesh = box_mesh([0.0; 3], [30.0, 6.0, 4.0], [6, 1, 1]);
+            let m = Elastic::pla();
+            let case = LoadCase::parse(&["x<=0"], &["force=0,-3,-10@x>=30"]).unwrap();
+            let disc = Discretization::new(&mesh, order);
+            let bc = NodalBc::resolve(&mesh, &disc, &case, &m).unwrap();
+            let base = solve(&disc, &m, &bc).unwrap();
+
+            let r = rotation(ax, ay, az);
+            let nodes: Vec<[f64; 3]> = mesh.nodes.iter().map(|p| apply(&r, *p).map(|c| c + t)).collect();
+            // Reverse the numbering: node i becomes n-1-i.
+            let n = nodes.len();
+            let rev = |i: u32| (n as u32) - 1 - i;
+            let moved_nodes: Vec<[f64; 3]> = (0..n).map(|i| nodes[n - 1 - i]).collect();
+            let moved = TetMesh::new(moved_nodes, mesh.tets.iter().map(|t| t.map(rev)).collect()).unwrap();
+            let disc2 = Discretization::new(&moved, order);
+            let mut bc2 = NodalBc::free(disc2.nodes.len());
+            // Corner nodes map by the reversal; midside nodes by position.
+            let key = |p: [f64; 3]| p.map(|c| (c * 1e6).round() as i64);
+            let index: std::collections::HashMap<_, _> =
+                disc2.nodes.iter().enumerate().map(|(i, p)| (key(*p), i)).collect();
+            let map: Vec<usize> = disc.nodes.iter().map(|p| index[&key(apply(&r, *p).map(|c| c + t))]).collect();
+            for (i, &j) in map.iter().enumerate() {
+                bc2.fixed[j] = bc.fixed[i];
+                bc2.force[j] = apply(&r, bc.force[i]);
+            }
+            let turned = solve(&disc2, &m, &bc2).unwrap();
+            let scale = base.nodal_von_mises.iter().copied().fold(0.0, f64::max);
+            for (i, &j) in map.iter().enumerate() {
+                prop_assert!((base.nodal_von_mises[i] - turned.nodal_von_mises[j]).abs() < 1e-6 * scale);
+                let (u, v) = (base.displacement[i], turned.displacement[j]);
+                let (nu, nv) = (u.iter().map(|c| c * c).sum::<f64>().sqrt(), v.iter().map(|c| c * c).sum::<f64>().sqrt());
+                prop_assert!((nu - nv).abs() < 1e-6 * (nu + 1e-9));
+            }
+        }
+    }
+}
