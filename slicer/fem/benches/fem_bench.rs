@@ -46,8 +46,20 @@ fn main() {
         ),
     ];
     println!(
-        "{:<11} {:<9} {:>7} {:>7} {:>8} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9}",
-        "case", "order", "tets", "nodes", "dofs", "nnz(K)", "mesh_s", "asm_s", "symb_s", "num_s", "total_s", "vM_MPa"
+        "{:<11} {:<9} {:>7} {:>7} {:>8} {:>9} {:>10} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9}",
+        "case",
+        "order",
+        "tets",
+        "nodes",
+        "dofs",
+        "nnz(K)",
+        "nnz(L)",
+        "mesh_s",
+        "asm_s",
+        "symb_s",
+        "num_s",
+        "total_s",
+        "vM_MPa"
     );
     for (name, order, make) in &cases {
         let label = format!("{name}-{order:?}").to_lowercase();
@@ -62,13 +74,14 @@ fn main() {
         let a = analyse(&mesh, &case, &Elastic::pla(), &o).expect("bench case solves");
         let s = a.report.stats;
         println!(
-            "{:<11} {:<9} {:>7} {:>7} {:>8} {:>9} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>9.3}",
+            "{:<11} {:<9} {:>7} {:>7} {:>8} {:>9} {:>10} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>9.3}",
             name,
             format!("{order:?}").to_lowercase(),
             s.elements,
             s.nodes,
             s.dofs,
             s.nnz,
+            s.factor_nnz,
             mesh_s,
             s.assembly_s,
             s.symbolic_s,

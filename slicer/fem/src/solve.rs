@@ -2,11 +2,10 @@
 //! stress recovery.
 use std::time::Instant;
 
-use faer::Mat;
-use faer::Side;
-use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::sparse::linalg::cholesky::{SymmetricOrdering, factorize_symbolic_cholesky};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
+use faer::{Conj, Mat, Side};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -25,6 +24,8 @@ pub struct SolveStats {
     pub dofs: usize,
     /// Stored entries of the lower triangle of K.
     pub nnz: usize,
+    /// Stored entries of the Cholesky factor (fill-in included).
+    pub factor_nnz: usize,
     pub assembly_s: f64,
     pub symbolic_s: f64,
     pub numeric_s: f64,
@@ -180,6 +181,9 @@ impl Pattern {
 const BATCH: usize = 2048;
 
 /// Solves the linear-elastic problem.
+// faer's parameter structs (symbolic params, regularisation, Spec) live deep in its module tree; their defaults
+// read better as `Default::default()`.
+#[allow(clippy::default_trait_access)]
 pub fn solve(disc: &Discretization, material: &Elastic, bc: &NodalBc) -> Result<Solution, FemError> {
     material.validate()?;
     let t0 = Instant::now();
@@ -245,21 +249,40 @@ pub fn solve(disc: &Discretization, material: &Elastic, bc: &NodalBc) -> Result<
         }
     }
     let t1 = Instant::now();
+    // faer's low-level API, so the factor's size (fill-in) can be reported. AMD on the scalar matrix: a geometric
+    // nested dissection tried here gave twice the fill on shells (bench, 2026-12), so it was dropped.
+    let solver_err = |what: &str, e: &dyn std::fmt::Debug| FemError::Solver { detail: format!("{what}: {e:?}") };
     let symbolic_matrix =
         SymbolicSparseColMat::<u32>::new_checked(n, n, pattern.col_ptr.clone(), None, pattern.row_idx.clone());
     let k_ref = SparseColMatRef::<u32, f64>::new(symbolic_matrix.as_ref(), &values);
-    let symbolic = SymbolicLlt::try_new(symbolic_matrix.as_ref(), Side::Lower)
-        .map_err(|e| FemError::Solver { detail: format!("{e:?}") })?;
+    let symbolic =
+        factorize_symbolic_cholesky(symbolic_matrix.as_ref(), Side::Lower, SymmetricOrdering::Amd, Default::default())
+            .map_err(|e| solver_err("symbolic factorisation", &e))?;
     let symbolic_s = t1.elapsed().as_secs_f64();
     let t2 = Instant::now();
-    let llt = Llt::try_new_with_symbolic(symbolic, k_ref, Side::Lower).map_err(|e| match e {
-        faer::sparse::linalg::LltError::Numeric(n) => FemError::Singular { detail: format!("{n:?}") },
-        faer::sparse::linalg::LltError::Generic(g) => FemError::Solver { detail: format!("{g:?}") },
-    })?;
+    let par = faer::get_global_parallelism();
+    let mut factor = Vec::new();
+    factor.try_reserve_exact(symbolic.len_val()).map_err(|e| solver_err("factor storage", &e))?;
+    factor.resize(symbolic.len_val(), 0.0f64);
+    let mut mem = MemBuffer::try_new(symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()))
+        .map_err(|e| solver_err("workspace", &e))?;
+    let llt = symbolic
+        .factorize_numeric_llt(
+            &mut factor,
+            k_ref,
+            Side::Lower,
+            Default::default(),
+            par,
+            MemStack::new(&mut mem),
+            Default::default(),
+        )
+        .map_err(|e| FemError::Singular { detail: format!("{e:?}") })?;
     let numeric_s = t2.elapsed().as_secs_f64();
     let t3 = Instant::now();
     let mut u = rhs.clone();
-    llt.solve_in_place(u.as_mut());
+    let mut mem =
+        MemBuffer::try_new(symbolic.solve_in_place_scratch::<f64>(1, par)).map_err(|e| solver_err("workspace", &e))?;
+    llt.solve_in_place_with_conj(Conj::No, u.as_mut(), par, MemStack::new(&mut mem));
     let relative_residual = residual(&pattern, &values, &u, &rhs);
     if relative_residual.is_nan() || relative_residual > RESIDUAL_REL {
         return Err(FemError::Singular { detail: format!("relative residual {relative_residual:e} after the solve") });
@@ -283,6 +306,7 @@ pub fn solve(disc: &Discretization, material: &Elastic, bc: &NodalBc) -> Result<
             elements: disc.elements(),
             dofs: n,
             nnz: values.len(),
+            factor_nnz: symbolic.len_val(),
             assembly_s,
             symbolic_s,
             numeric_s,
