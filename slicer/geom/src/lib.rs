@@ -7,7 +7,9 @@
 //!   [`tolerance::GRID_MM`]; results are therefore exact on that grid and
 //!   deterministic. All other tolerances live in [`tolerance`] too.
 mod bbox;
+mod clip;
 mod polygon;
+pub mod raster;
 mod region;
 pub mod svg;
 pub mod tolerance;

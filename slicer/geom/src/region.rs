@@ -94,7 +94,7 @@ impl Region {
         Self::from_shapes(overlay(&subject, &[], OverlayRule::Subject, fill))
     }
 
-    fn to_shapes(&self) -> Vec<Vec<[f64; 2]>> {
+    pub(crate) fn to_shapes(&self) -> Vec<Vec<[f64; 2]>> {
         self.parts.iter().flat_map(PolygonWithHoles::rings).map(to_contour).collect()
     }
 
