@@ -1,1 +1,2 @@
-//! Shared helpers for the end-to-end tests live here as they are needed.
+//! Shared helpers for the end-to-end tests.
+pub mod gcode_check;

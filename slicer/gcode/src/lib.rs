@@ -1,0 +1,9 @@
+//! G-code: the writer (move plan to Marlin text), the reader (text to typed
+//! commands, for checks and for the Marlin streamer) and a motion-time estimator.
+pub mod estimate;
+pub mod reader;
+pub mod writer;
+
+pub use estimate::{Estimate, estimate};
+pub use reader::{Command, Line, Param, ParseError, parse, parse_line};
+pub use writer::{Gcode, Thumbnail, WriteError, WriterOptions, write};

@@ -1,0 +1,141 @@
+//! Each layer split into what gets printed how: perimeters and gap fill per
+//! island, then top, solid, bridge and sparse infill areas, and supports.
+use dualtile_geom::{Join, Point, Region};
+use rayon::prelude::*;
+
+use crate::infill;
+use crate::perimeters::{Perimeters, perimeters};
+use crate::support::{self, SupportLayer};
+use crate::{Config, LayerStack};
+
+/// A bridge: an area printed over air with lines spanning it in one direction.
+#[derive(Debug, Clone)]
+pub struct Bridge {
+    pub area: Region,
+    pub angle_rad: f64,
+}
+
+/// One connected part of a layer.
+#[derive(Debug, Clone)]
+pub struct Island {
+    pub outline: Region,
+    pub perimeters: Perimeters,
+    /// Exposed to the top: printed as top solid infill.
+    pub top: Region,
+    /// Within the top/bottom solid layers, not exposed.
+    pub solid: Region,
+    pub bridges: Vec<Bridge>,
+    pub sparse: Region,
+}
+
+/// A layer's classified areas.
+#[derive(Debug, Clone, Default)]
+pub struct LayerRegions {
+    pub islands: Vec<Island>,
+    pub support: SupportLayer,
+}
+
+/// Classifies every layer of the stack.
+pub fn classify(stack: &LayerStack, config: &Config) -> Vec<LayerRegions> {
+    let layers = &stack.layers;
+    let print = &config.printer.print;
+    let (top_n, bottom_n) = (print.top_solid_layers as usize, print.bottom_solid_layers as usize);
+    let region_at =
+        |i: isize| -> Option<&Region> { usize::try_from(i).ok().and_then(|i| layers.get(i)).map(|l| &l.region) };
+    let mut out: Vec<LayerRegions> = layers
+        .par_iter()
+        .map(|layer| {
+            let i = layer.index as isize;
+            let s = config.spacing(layer.height_mm);
+            // Solid where any of the next `top_n` (previous `bottom_n`) layers
+            // lacks material: the intersection of those layers is what stays sparse.
+            let covered_above = covered_by(&layer.region, (1..=top_n as isize).map(|k| region_at(i + k)));
+            let covered_below = covered_by(&layer.region, (1..=bottom_n as isize).map(|k| region_at(i - k)));
+            let sparse_ok = covered_above.intersection(&covered_below);
+            let exposed_top = match region_at(i + 1) {
+                Some(above) => layer.region.difference(above),
+                None => layer.region.clone(),
+            };
+            let exposed_bottom = match region_at(i - 1) {
+                Some(below) if i > 0 => layer.region.difference(below),
+                _ => Region::empty(),
+            };
+            let below = region_at(i - 1).filter(|_| i > 0);
+            let islands = layer
+                .region
+                .parts
+                .iter()
+                .map(|part| {
+                    let outline = Region { parts: vec![part.clone()] };
+                    let perimeters = perimeters(&outline, print.perimeters, s);
+                    let inner = &perimeters.inner;
+                    let top = inner.intersection(&exposed_top);
+                    let mut bridges = Vec::new();
+                    let mut bridged = Region::empty();
+                    if let Some(below) = below {
+                        for candidate in &inner.intersection(&exposed_bottom).difference(&top).parts {
+                            let area = Region { parts: vec![candidate.clone()] };
+                            if let Some(angle_rad) = bridge_angle(&area, below, s, print.max_bridge_length_mm) {
+                                bridged = bridged.union(&area);
+                                bridges.push(Bridge { area, angle_rad });
+                            }
+                        }
+                    }
+                    let solid = inner.difference(&sparse_ok).difference(&top).difference(&bridged);
+                    let sparse = inner.intersection(&sparse_ok).difference(&top).difference(&bridged);
+                    Island { outline, perimeters, top, solid, bridges, sparse }
+                })
+                .collect();
+            LayerRegions { islands, support: SupportLayer::default() }
+        })
+        .collect();
+    let supports = support::generate(stack, &out, config);
+    for (layer, support) in out.iter_mut().zip(supports) {
+        layer.support = support;
+    }
+    out
+}
+
+/// The part of `region` that every given layer also covers (a missing layer covers nothing).
+fn covered_by<'a>(region: &Region, others: impl Iterator<Item = Option<&'a Region>>) -> Region {
+    let mut covered = region.clone();
+    for other in others {
+        match other {
+            Some(o) => covered = covered.intersection(o),
+            None => return Region::empty(),
+        }
+        if covered.is_empty() {
+            break;
+        }
+    }
+    covered
+}
+
+/// The direction to bridge `area` in, if lines in some direction all end on
+/// the layer below and none is longer than `max_length`: the direction with
+/// the shortest longest line.
+pub fn bridge_angle(area: &Region, below: &Region, s: f64, max_length: f64) -> Option<f64> {
+    if max_length <= 0.0 {
+        return None;
+    }
+    let anchor = below.offset(s, Join::default());
+    let mut best: Option<(f64, f64)> = None;
+    for step in 0..12 {
+        let angle = std::f64::consts::PI * step as f64 / 12.0;
+        let lines = infill::lines(area, angle, s.max(0.5));
+        if lines.is_empty() {
+            continue;
+        }
+        let longest = lines.iter().map(|[a, b]| a.distance(*b)).fold(0.0, f64::max);
+        let anchored = lines.iter().all(|[a, b]| anchor.contains(*a) && anchor.contains(*b));
+        if anchored && longest <= max_length && best.is_none_or(|(l, _)| longest < l) {
+            best = Some((longest, angle));
+        }
+    }
+    best.map(|(_, angle)| angle)
+}
+
+/// Midpoint helper for tests and planning.
+pub fn midpoint(a: Point, b: Point) -> Point {
+    (a + b) * 0.5
+}
