@@ -51,8 +51,8 @@ fn filament_area(p: &FdmPrinter) -> f64 {
 /// roles) or support region (support roles); skirt and brim lie outside by design.
 fn assert_moves_inside(sliced: &SlicedPrint, back: &ReadBack) {
     assert_eq!(back.layers.len(), sliced.stack.layers.len());
-    // Quantisation to 1 µm in the file and the grid: a few µm of slack.
-    let tol = 0.005;
+    // Paths are simplified within RESOLUTION_MM, and the file rounds to 1 µm.
+    let tol = dualtile_slice::toolpath::RESOLUTION_MM + 0.002;
     for (i, (layer, read)) in sliced.stack.layers.iter().zip(&back.layers).enumerate() {
         let model = layer.region.offset(tol, Join::default());
         let support = sliced.regions[i].support.all().offset(tol, Join::default());

@@ -21,6 +21,8 @@ pub enum Command {
     /// List, show and check printer, cutter and material profiles.
     #[command(subcommand)]
     Profiles(ProfilesCommand),
+    /// Slice a mesh for an FDM printer: G-code and a PNG of a few layers.
+    Slice(crate::commands::slice::SliceArgs),
 }
 
 #[derive(Debug, Subcommand)]

@@ -76,6 +76,7 @@ pub fn write(
     lines.extend(start.lines().map(str::to_owned));
     lines.push(if printer.gcode.relative_e { "M83 ; relative extrusion" } else { "M82 ; absolute extrusion" }.into());
     lines.push("M107".into());
+    body.fan = Some(0);
     let mut layer_starts = Vec::with_capacity(plan.layers.len());
     for layer in &plan.layers {
         layer_starts.push(lines.len());

@@ -11,6 +11,7 @@ mod clip;
 mod polygon;
 pub mod raster;
 mod region;
+pub mod simplify;
 pub mod svg;
 pub mod tolerance;
 

@@ -7,6 +7,9 @@ use rayon::prelude::*;
 use crate::regions::LayerRegions;
 use crate::{Config, LayerStack, SupportMode};
 
+/// Support need not follow the model to a few µm: coarser arcs keep its outlines light.
+const ARC: Join = Join::Round { max_error_mm: 0.02 };
+
 /// Support areas of one layer.
 #[derive(Debug, Clone, Default)]
 pub struct SupportLayer {
@@ -42,12 +45,19 @@ pub fn overhangs(stack: &LayerStack, regions: &[LayerRegions], config: &Config) 
             let s = config.spacing(layer.height_mm);
             let below = &stack.layers[i - 1].region;
             let reach = layer.height_mm * angle.tan();
-            let mut overhang = layer.region.difference(&below.offset(reach, Join::default()));
+            // What hangs out beyond the reach needs support, and with it the
+            // whole band between it and the layer below: the bands of
+            // consecutive layers then tile the shadow without stripes.
+            let beyond = layer.region.difference(&below.offset(reach, ARC));
+            if beyond.is_empty() {
+                return Region::empty();
+            }
+            let mut overhang = layer.region.difference(below).intersection(&beyond.offset(reach * 1.05 + 0.01, ARC));
             // A bridge spans its area, and its perimeters span with it.
             let depth = f64::from(print.perimeters) * s + s;
             for island in &regions[i].islands {
                 for bridge in &island.bridges {
-                    overhang = overhang.difference(&bridge.area.offset(depth, Join::default()));
+                    overhang = overhang.difference(&bridge.area.offset(depth, ARC));
                 }
             }
             overhang.parts.retain(|p| p.area() > 0.25 * s * s);
@@ -70,7 +80,7 @@ pub fn generate(stack: &LayerStack, regions: &[LayerRegions], config: &Config) -
     }
     let (z_gap, interface_layers) = (print.support_z_gap_layers as usize, print.support_interface_layers as usize);
     let xy = print.support_xy_gap_mm;
-    let grown: Vec<Region> = stack.layers.par_iter().map(|l| l.region.offset(xy, Join::default())).collect();
+    let grown: Vec<Region> = stack.layers.par_iter().map(|l| l.region.offset(xy, ARC)).collect();
 
     // Where a column from the bed may stand: shrinks upward wherever the model is.
     let allowed: Option<Vec<Region>> = (config.options.supports == SupportMode::BuildplateOnly).then(|| {

@@ -9,6 +9,7 @@
 //! model's outline, where oozing would show.
 use std::collections::HashMap;
 
+use dualtile_geom::simplify::simplify_polyline;
 use dualtile_geom::{Join, Point, Polygon, Region};
 use rayon::prelude::*;
 
@@ -17,6 +18,10 @@ use crate::perimeters::path_length;
 use crate::plan::{LayerPlan, MovePlan, Role, Step};
 use crate::regions::{Island, LayerRegions};
 use crate::{Config, Layer, LayerStack, width_for_spacing};
+
+/// Paths are simplified to this deviation before they become moves: finer
+/// than any nozzle resolves, coarse enough to keep the firmware's planner fed.
+pub const RESOLUTION_MM: f64 = 0.0125;
 
 /// One path to print before ordering.
 #[derive(Debug, Clone)]
@@ -69,6 +74,7 @@ fn plan_layer(layer: &Layer, classified: &LayerRegions, config: &Config, start: 
             if path.closed {
                 points.push(points[0]);
             }
+            let points = simplify_polyline(&points, RESOLUTION_MM);
             *at = *points.last().expect("paths have points");
             let speed = speed_for(path.role, layer.index, config);
             steps.push(Step::Extrude { path: points, role: path.role, width_mm: path.width_mm, speed_mm_s: speed });
@@ -146,7 +152,7 @@ fn support_paths(layer: &Layer, classified: &LayerRegions, config: &Config, s: f
         return paths;
     }
     // An outline holds the sparse lines together and keeps narrow columns from being missed.
-    for ring in support.base.offset(-s / 2.0, Join::default()).rings() {
+    for ring in support.base.offset(-s / 2.0, Join::Round { max_error_mm: 0.02 }).rings() {
         paths.push(Path { points: ring.points().to_vec(), closed: true, role: Role::SupportMaterial, width_mm: w });
     }
     let spacing = config.printer.print.support_spacing_mm.max(s);
