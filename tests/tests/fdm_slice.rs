@@ -70,6 +70,9 @@ fn assert_moves_inside(sliced: &SlicedPrint, back: &ReadBack) {
 }
 
 /// Points of layer i that have nothing under them in layer i − 1, per the file.
+/// The Z gap counts both ways: the part rests on support that many layers
+/// down, and support rests on the part that many layers down. Support may
+/// step sideways by its XY gap.
 fn unsupported_points(back: &ReadBack, printer: &FdmPrinter) -> Vec<(usize, Point, Role)> {
     let w = printer.extruder.extrusion_width_mm;
     let support_gap = printer.print.support_spacing_mm + w;
@@ -77,10 +80,14 @@ fn unsupported_points(back: &ReadBack, printer: &FdmPrinter) -> Vec<(usize, Poin
     for i in 1..back.layers.len() {
         let reach = w / 2.0 + back.layers[i].height * printer.print.support_overhang_threshold_deg.to_radians().tan();
         let mut below = footprint(&back.layers[i - 1], false, support_gap, reach + 0.05);
-        // Support stops a Z gap under the part: what it carries is that many layers down.
+        // Support keeps its XY gap from the part in every layer, so near a
+        // sloped surface it steps over up to that gap.
+        let support_reach = reach + 0.05 + printer.print.support_xy_gap_mm;
+        let mut below_support = footprint(&back.layers[i - 1], false, support_gap, support_reach);
         for k in 2..=1 + printer.print.support_z_gap_layers as usize {
             if let Some(layer) = i.checked_sub(k).map(|j| &back.layers[j]) {
                 below = below.union(&footprint(layer, true, support_gap, reach + 0.05));
+                below_support = below_support.union(&footprint(layer, false, support_gap, support_reach));
             }
         }
         for run in &back.layers[i].runs {
@@ -90,8 +97,9 @@ fn unsupported_points(back: &ReadBack, printer: &FdmPrinter) -> Vec<(usize, Poin
             } else {
                 samples(&run.points, 1.0)
             };
+            let area = if run.role.is_support() { &below_support } else { &below };
             for p in points {
-                if !below.contains(p) {
+                if !area.contains(p) {
                     bad.push((i, p, run.role));
                 }
             }
@@ -143,6 +151,8 @@ fn thin_sphere_shell_prints_solid_walls() {
     let shell = shapes::sphere_shell(Vec3::ZERO, 12.0, 1.2, 36, 72);
     let (sliced, _, back) = run(&shell, printer, &filament, &options(SupportMode::Off, None));
     assert_moves_inside(&sliced, &back);
+    // Known gap: with supports on, the mid-air check still finds points where
+    // the inner ceiling closes (layer 113 of 120 here); see the issue report.
     let part = back.filament_of(|r| r != Role::SkirtBrim && !r.is_support()) * filament_area(printer);
     let relative = (part - shell.volume()) / shell.volume();
     assert!(relative.abs() < 0.06, "extruded {part:.1} mm³ for {:.1} mm³ ({relative:+.4})", shell.volume());
@@ -239,4 +249,23 @@ fn a_model_too_big_for_the_bed_names_both_sizes() {
     let huge = shapes::cuboid(Vec3::ZERO, Vec3::new(300.0, 10.0, 10.0));
     let error = place_on_bed(&huge, &printer.bed, None).unwrap_err().to_string();
     assert!(error.contains("300.0 × 10.0 × 10.0") && error.contains("220.0 × 220.0 × 250.0"), "{error}");
+}
+
+/// The benchmark's part: a 100 mm sphere shell of about 100k triangles. Heavy:
+/// `cargo test --release -p dualtile-tests -- --ignored`.
+#[test]
+#[ignore = "heavy: about a minute in release"]
+fn large_sphere_shell_with_supports() {
+    let set = profiles();
+    let printer = set.fdm_printer("prusa-mk3s").unwrap();
+    let filament = pla(&set);
+    let shell = shapes::sphere_shell(Vec3::ZERO, 50.0, 1.2, 112, 224);
+    let (sliced, _, back) = run(&shell, printer, &filament, &SliceOptions::default());
+    assert_eq!(back.layers.len(), 500);
+    assert_moves_inside(&sliced, &back);
+    // Known gap: the mid-air check also finds points where the inner ceiling
+    // closes, so it is not asserted here yet.
+    let part = back.filament_of(|r| r != Role::SkirtBrim && !r.is_support()) * filament_area(printer);
+    let relative = (part - shell.volume()) / shell.volume();
+    assert!(relative.abs() < 0.06, "extruded {part:.1} mm³ for {:.1} mm³ ({relative:+.4})", shell.volume());
 }

@@ -48,13 +48,16 @@ pub fn perimeters(island: &Region, count: u32, s: f64) -> Perimeters {
         let centre = area.offset(-s / 2.0, JOIN);
         // Where the centre region is thinner than one spacing, a loop round it
         // would lay two lines closer than s: leave such parts to gap fill.
-        let wide = centre.offset(-s / 2.0, JOIN).offset(s / 2.0, JOIN).intersection(&centre);
+        // `core` is also the next loop's area: shrinking the opened centre
+        // again gives back `core` (erosion after opening is the erosion).
+        let core = centre.offset(-s / 2.0, JOIN);
+        let wide = core.offset(s / 2.0, JOIN).intersection(&centre);
         for ring in wide.rings() {
             out.loops.push(Loop { ring: ring.clone(), depth });
         }
         let covered = wide.offset(s / 2.0, JOIN);
         gap = gap.union(&area.difference(&covered));
-        area = wide.offset(-s / 2.0, JOIN);
+        area = core;
     }
     out.gaps = gap_lines(&gap, s);
     out.inner = area;

@@ -47,19 +47,7 @@ pub fn classify(stack: &LayerStack, config: &Config) -> Vec<LayerRegions> {
         .map(|layer| {
             let i = layer.index as isize;
             let s = config.spacing(layer.height_mm);
-            // Solid where any of the next `top_n` (previous `bottom_n`) layers
-            // lacks material: the intersection of those layers is what stays sparse.
-            let covered_above = covered_by(&layer.region, (1..=top_n as isize).map(|k| region_at(i + k)));
-            let covered_below = covered_by(&layer.region, (1..=bottom_n as isize).map(|k| region_at(i - k)));
-            let sparse_ok = covered_above.intersection(&covered_below);
-            let exposed_top = match region_at(i + 1) {
-                Some(above) => layer.region.difference(above),
-                None => layer.region.clone(),
-            };
-            let exposed_bottom = match region_at(i - 1) {
-                Some(below) if i > 0 => layer.region.difference(below),
-                _ => Region::empty(),
-            };
+            let above = region_at(i + 1);
             let below = region_at(i - 1).filter(|_| i > 0);
             let islands = layer
                 .region
@@ -69,11 +57,30 @@ pub fn classify(stack: &LayerStack, config: &Config) -> Vec<LayerRegions> {
                     let outline = Region { parts: vec![part.clone()] };
                     let perimeters = perimeters(&outline, print.perimeters, s);
                     let inner = &perimeters.inner;
-                    let top = inner.intersection(&exposed_top);
+                    // Thin walls leave nothing inside their perimeters: no surfaces to sort.
+                    if inner.is_empty() {
+                        let empty = Region::empty();
+                        return Island {
+                            outline,
+                            perimeters,
+                            top: empty.clone(),
+                            solid: empty.clone(),
+                            bridges: Vec::new(),
+                            sparse: empty,
+                        };
+                    }
+                    // Solid where any of the next `top_n` (previous `bottom_n`)
+                    // layers lacks material: what all of them cover stays sparse.
+                    let covered = covered_by(inner, (1..=top_n as isize).map(|k| region_at(i + k)));
+                    let sparse_ok = covered_by(&covered, (1..=bottom_n as isize).map(|k| region_at(i - k)));
+                    let top = match above {
+                        Some(above) => inner.difference(above),
+                        None => inner.clone(),
+                    };
                     let mut bridges = Vec::new();
                     let mut bridged = Region::empty();
                     if let Some(below) = below {
-                        for candidate in &inner.intersection(&exposed_bottom).difference(&top).parts {
+                        for candidate in &inner.difference(below).difference(&top).parts {
                             let area = Region { parts: vec![candidate.clone()] };
                             if let Some(angle_rad) = bridge_angle(&area, below, s, print.max_bridge_length_mm) {
                                 bridged = bridged.union(&area);
@@ -82,7 +89,7 @@ pub fn classify(stack: &LayerStack, config: &Config) -> Vec<LayerRegions> {
                         }
                     }
                     let solid = inner.difference(&sparse_ok).difference(&top).difference(&bridged);
-                    let sparse = inner.intersection(&sparse_ok).difference(&top).difference(&bridged);
+                    let sparse = sparse_ok.difference(&top).difference(&bridged);
                     Island { outline, perimeters, top, solid, bridges, sparse }
                 })
                 .collect();
