@@ -151,8 +151,9 @@ fn thin_sphere_shell_prints_solid_walls() {
     let shell = shapes::sphere_shell(Vec3::ZERO, 12.0, 1.2, 36, 72);
     let (sliced, _, back) = run(&shell, printer, &filament, &options(SupportMode::Off, None));
     assert_moves_inside(&sliced, &back);
-    // Known gap: with supports on, the mid-air check still finds points where
-    // the inner ceiling closes (layer 113 of 120 here); see the issue report.
+    let (_, _, supported) = run(&shell, printer, &filament, &options(SupportMode::Auto, None));
+    let bad = unsupported_points(&supported, printer);
+    assert!(bad.is_empty(), "{} points in mid-air, first {:?}", bad.len(), &bad[..bad.len().min(3)]);
     let part = back.filament_of(|r| r != Role::SkirtBrim && !r.is_support()) * filament_area(printer);
     let relative = (part - shell.volume()) / shell.volume();
     assert!(relative.abs() < 0.06, "extruded {part:.1} mm³ for {:.1} mm³ ({relative:+.4})", shell.volume());
@@ -200,8 +201,20 @@ fn short_bridge_is_bridged_not_supported() {
     }
     let (sliced, _, back) = run(&mesh, printer, &filament, &options(SupportMode::Auto, None));
     assert!(back.filament_of(|r| r == Role::BridgeInfill) > 0.0, "the deck's underside is bridged");
-    let under_deck = back.filament_of(Role::is_support);
-    assert!(under_deck < 0.05 * back.filament_mm, "the bridge is not supported ({under_deck:.1} mm of support)");
+    // No support under the bridged area itself (the deck's edge perimeters
+    // over the channel's open ends may get some).
+    let (index, bridge) = sliced
+        .regions
+        .iter()
+        .enumerate()
+        .find_map(|(i, r)| r.islands.iter().flat_map(|isl| &isl.bridges).next().map(|b| (i, b.area.clone())))
+        .expect("a bridge");
+    let core = bridge.offset(-0.5, Join::default());
+    assert!(core.area() > 10.0, "the bridge spans the channel: {}", bridge.area());
+    for layer in &sliced.regions[..index] {
+        let under = layer.support.all().intersection(&core).area();
+        assert!(under < 0.01, "support under the bridge: {under} mm²");
+    }
     let _ = sliced;
 }
 
@@ -263,8 +276,12 @@ fn large_sphere_shell_with_supports() {
     let (sliced, _, back) = run(&shell, printer, &filament, &SliceOptions::default());
     assert_eq!(back.layers.len(), 500);
     assert_moves_inside(&sliced, &back);
-    // Known gap: the mid-air check also finds points where the inner ceiling
-    // closes, so it is not asserted here yet.
+    // A sphere touches the bed at a point: its first layers overhang the layer
+    // below by millimetres and support cannot stand under them, since it needs
+    // its Z gap under the part. Check above those layers.
+    let first_supportable = 2 + printer.print.support_z_gap_layers as usize;
+    let bad: Vec<_> = unsupported_points(&back, printer).into_iter().filter(|b| b.0 > first_supportable).collect();
+    assert!(bad.is_empty(), "{} points in mid-air, first {:?}", bad.len(), &bad[..bad.len().min(3)]);
     let part = back.filament_of(|r| r != Role::SkirtBrim && !r.is_support()) * filament_area(printer);
     let relative = (part - shell.volume()) / shell.volume();
     assert!(relative.abs() < 0.06, "extruded {part:.1} mm³ for {:.1} mm³ ({relative:+.4})", shell.volume());

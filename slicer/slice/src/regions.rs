@@ -118,6 +118,9 @@ fn covered_by<'a>(region: &Region, others: impl Iterator<Item = Option<&'a Regio
     covered
 }
 
+/// How far from the layer below a bridge line may end and still count as resting on it.
+pub const ANCHOR_SLACK_MM: f64 = 0.05;
+
 /// The direction to bridge `area` in, if lines in some direction all end on
 /// the layer below and none is longer than `max_length`: the direction with
 /// the shortest longest line.
@@ -125,7 +128,9 @@ pub fn bridge_angle(area: &Region, below: &Region, s: f64, max_length: f64) -> O
     if max_length <= 0.0 {
         return None;
     }
-    let anchor = below.offset(s, Join::default());
+    // Bridge lines end where the part's bottom meets the layer below; allow
+    // only grid-and-simplification slack, or a thin ledge would count as anchored.
+    let anchor = below.offset(ANCHOR_SLACK_MM, Join::default());
     let mut best: Option<(f64, f64)> = None;
     for step in 0..12 {
         let angle = std::f64::consts::PI * step as f64 / 12.0;

@@ -53,11 +53,10 @@ pub fn overhangs(stack: &LayerStack, regions: &[LayerRegions], config: &Config) 
                 return Region::empty();
             }
             let mut overhang = layer.region.difference(below).intersection(&beyond.offset(reach * 1.05 + 0.01, ARC));
-            // A bridge spans its area, and its perimeters span with it.
-            let depth = f64::from(print.perimeters) * s + s;
+            // A bridge spans its own area; the perimeters around it still get support.
             for island in &regions[i].islands {
                 for bridge in &island.bridges {
-                    overhang = overhang.difference(&bridge.area.offset(depth, ARC));
+                    overhang = overhang.difference(&bridge.area.offset(s / 2.0, ARC));
                 }
             }
             overhang.parts.retain(|p| p.area() > 0.25 * s * s);
