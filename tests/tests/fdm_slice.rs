@@ -267,7 +267,7 @@ fn a_model_too_big_for_the_bed_names_both_sizes() {
 /// The benchmark's part: a 100 mm sphere shell of about 100k triangles. Heavy:
 /// `cargo test --release -p dualtile-tests -- --ignored`.
 #[test]
-#[ignore = "heavy: about a minute in release"]
+#[ignore = "heavy: a few minutes in release (about 4 min on 2 busy cores)"]
 fn large_sphere_shell_with_supports() {
     let set = profiles();
     let printer = set.fdm_printer("prusa-mk3s").unwrap();
