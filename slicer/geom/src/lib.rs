@@ -7,9 +7,9 @@
 //!   [`tolerance::GRID_MM`]; results are therefore exact on that grid and
 //!   deterministic. All other tolerances live in [`tolerance`] too.
 mod bbox;
+pub mod canvas;
 mod clip;
 mod polygon;
-pub mod raster;
 mod region;
 pub mod simplify;
 pub mod svg;

@@ -1,6 +1,6 @@
 //! PNG previews of a move plan: chosen layers side by side (model in one
 //! colour, support in another), and a top-view thumbnail for G-code headers.
-use dualtile_geom::raster::{Canvas, RasterError, Rgba};
+use dualtile_geom::canvas::{Canvas, RasterError, Rgba};
 use dualtile_geom::{BoundingBox, Point};
 
 use crate::plan::{LayerPlan, MovePlan, Step};
