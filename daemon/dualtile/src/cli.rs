@@ -48,6 +48,8 @@ pub enum Command {
     Stream(crate::commands::stream::StreamArgs),
     /// Run a simulated Marlin printer on a pseudo-terminal.
     SimPrinter(crate::commands::sim_printer::SimPrinterArgs),
+    /// Slice a mesh for an FDM printer: G-code and a PNG of a few layers.
+    Slice(crate::commands::slice::SliceArgs),
 }
 
 #[derive(Debug, Subcommand)]

@@ -10,9 +10,12 @@ mod arc;
 mod bbox;
 mod fit;
 mod hull;
+pub mod canvas;
+mod clip;
 mod polygon;
 pub mod raster;
 mod region;
+pub mod simplify;
 pub mod svg;
 pub mod tolerance;
 

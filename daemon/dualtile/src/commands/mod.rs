@@ -6,6 +6,7 @@ mod serve;
 pub mod sim_printer;
 pub mod stream;
 pub mod tile;
+pub mod slice;
 
 use crate::cli::Command;
 use crate::failure::Failure;
@@ -25,5 +26,6 @@ pub fn run(command: Command) -> Result<(), Failure> {
         Command::Run(args) => run::run(args),
         Command::Stream(args) => stream::run(&args),
         Command::SimPrinter(args) => sim_printer::run(&args),
+        Command::Slice(args) => slice::run(&args),
     }
 }
