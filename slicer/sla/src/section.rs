@@ -74,7 +74,7 @@ fn section_at(mesh: &Mesh, triangles: &[u32], z: f64) -> Region {
             let (a, b, c) = (v[k], v[(k + 1) % 3], v[(k + 2) % 3]);
             // The lone vertex is `a` when b and c are on the other side.
             if above(a) != above(b) && above(a) != above(c) {
-                let (from, to) = if above(a) { ((c, a), (a, b)) } else { ((a, b), (c, a)) };
+                let (from, to) = if above(a) { ((a, b), (c, a)) } else { ((c, a), (a, b)) };
                 let start = edge_key(from.0, from.1);
                 let end = edge_key(to.0, to.1);
                 next.insert(start, (end, cut(from.0, from.1)));
