@@ -18,7 +18,6 @@ pub mod placement;
 pub mod points;
 pub mod preview;
 pub mod raster;
-pub mod section;
 pub mod tree;
 
 use dualtile_geom::{Point, Region};
@@ -55,6 +54,8 @@ pub struct SlaOptions {
     pub max_brace_length_mm: f64,
     /// Polygon sides of a cut pillar (default 24).
     pub pillar_segments: usize,
+    /// Gaps in a broken mesh's sections closed up to this length (default 0.5 mm).
+    pub close_gaps_mm: f64,
 }
 
 impl Default for SlaOptions {
@@ -69,6 +70,7 @@ impl Default for SlaOptions {
             base_height_mm: 1.0,
             max_brace_length_mm: 10.0,
             pillar_segments: 24,
+            close_gaps_mm: 0.5,
         }
     }
 }
@@ -88,6 +90,7 @@ impl SlaOptions {
         check("clearance_mm", self.clearance_mm, 0.0, 10.0)?;
         check("base_height_mm", self.base_height_mm, 0.0, 20.0)?;
         check("max_brace_length_mm", self.max_brace_length_mm, 0.0, 100.0)?;
+        check("close_gaps_mm", self.close_gaps_mm, 0.0, 10.0)?;
         if !(6..=256).contains(&self.pillar_segments) {
             return Err(SlaError::Option {
                 name: "pillar_segments",
@@ -149,9 +152,14 @@ pub fn plan(mesh: &Mesh, printer: &SlaPrinter, options: &SlaOptions) -> Result<S
     if placed.top_z > max_z {
         return Err(SlaError::TooTall { need: placed.top_z, have: max_z });
     }
-    let count = ((placed.top_z / h) - 1e-9).ceil().max(1.0) as usize;
-    let heights: Vec<f64> = (0..count).map(|k| (k as f64 + 0.5) * h).collect();
-    let part = section::cross_sections(&placed.mesh, &heights);
+    // Layers from the platform up, every one h thick and cut at its middle:
+    // the layers under the part are empty (pad and supports only).
+    let stack = dualtile_slice::layers::slice_mesh(&placed.mesh, h, h, options.close_gaps_mm);
+    let heights: Vec<f64> = stack.layers.iter().map(|l| l.slice_z_mm).collect();
+    let part: Vec<Region> = stack.layers.into_iter().map(|l| l.region).collect();
+    if part.iter().all(Region::is_empty) {
+        return Err(SlaError::EmptyMesh);
+    }
     let (points, tree) = if options.supports { supports(&part, printer, options) } else { Default::default() };
     if options.supports {
         let b = tree.bbox();
