@@ -21,6 +21,39 @@ pub enum Command {
     /// List, show and check printer, cutter and material profiles.
     #[command(subcommand)]
     Profiles(ProfilesCommand),
+    /// Slice a mesh for a printer profile into machine output (SLA: a `.sl1` archive and a preview PNG).
+    Slice(SliceArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct SliceArgs {
+    /// The mesh to print (STL, OBJ or 3MF).
+    #[arg(long)]
+    pub mesh: PathBuf,
+    /// Printer profile name, e.g. `prusa-sl1s`.
+    #[arg(long)]
+    pub profile: String,
+    /// Material profile name (SLA: a resin; default `standard-resin`).
+    #[arg(long)]
+    pub material: Option<String>,
+    /// Folder to write the output into (created if missing).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Also load the profiles in this file or folder.
+    #[arg(long)]
+    pub dir: Option<PathBuf>,
+    /// SLA: keep the mesh's orientation or choose the one needing least support.
+    #[arg(long, value_enum, default_value_t = OrientArg::Keep)]
+    pub orient: OrientArg,
+    /// SLA: print without supports or pad, straight on the platform.
+    #[arg(long)]
+    pub no_supports: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum OrientArg {
+    Keep,
+    Auto,
 }
 
 #[derive(Debug, Subcommand)]

@@ -29,7 +29,7 @@ pub fn render(plan: &SlaPlan, width: u32, height: u32) -> Result<Vec<u8>, SlaErr
         (f64::from(width) / 2.0 - cx * scale) as f32,
         (f64::from(height) / 2.0 + cz * scale) as f32,
     );
-    let mut fill = |points: &[(f64, f64)], color: Color| {
+    let mut fill = |points: &[(f64, f64)], color: Color, smooth: bool| {
         let mut b = PathBuilder::new();
         b.move_to(points[0].0 as f32, points[0].1 as f32);
         for p in &points[1..] {
@@ -39,7 +39,8 @@ pub fn render(plan: &SlaPlan, width: u32, height: u32) -> Result<Vec<u8>, SlaErr
         if let Some(path) = b.finish() {
             let mut paint = Paint::default();
             paint.set_color(color);
-            paint.anti_alias = true;
+            // Neighbouring mesh triangles drawn smooth would leave seams between them.
+            paint.anti_alias = smooth;
             pixmap.fill_path(&path, &paint, FillRule::Winding, transform, None);
         }
     };
@@ -48,14 +49,14 @@ pub fn render(plan: &SlaPlan, width: u32, height: u32) -> Result<Vec<u8>, SlaErr
     let tree = &plan.tree;
     if !tree.pad.is_empty() {
         let b = tree.pad.bbox();
-        fill(&[(b.min.x, 0.0), (b.max.x, 0.0), (b.max.x, tree.pad_top_z), (b.min.x, tree.pad_top_z)], grey(120));
+        fill(&[(b.min.x, 0.0), (b.max.x, 0.0), (b.max.x, tree.pad_top_z), (b.min.x, tree.pad_top_z)], grey(120), true);
     }
     for f in tree.pillars.iter().flat_map(|p| &p.solids) {
-        fill(&[(f.x - f.r0, f.z0), (f.x + f.r0, f.z0), (f.x + f.r1, f.z1), (f.x - f.r1, f.z1)], grey(150));
+        fill(&[(f.x - f.r0, f.z0), (f.x + f.r0, f.z0), (f.x + f.r1, f.z1), (f.x - f.r1, f.z1)], grey(150), true);
     }
     for b in &tree.braces {
         let r = b.radius;
-        fill(&[(b.a.x - r, b.a.z), (b.a.x + r, b.a.z), (b.b.x + r, b.b.z), (b.b.x - r, b.b.z)], grey(170));
+        fill(&[(b.a.x - r, b.a.z), (b.a.x + r, b.a.z), (b.b.x + r, b.b.z), (b.b.x - r, b.b.z)], grey(170), true);
     }
     let light = glam::DVec3::new(-0.4, -1.0, 0.7).normalize();
     let mut triangles: Vec<_> = plan.placed.mesh.corners().collect();
@@ -68,7 +69,7 @@ pub fn render(plan: &SlaPlan, width: u32, height: u32) -> Result<Vec<u8>, SlaErr
         let shade = 0.35 + 0.65 * n.normalize().dot(light).max(0.0);
         let color = Color::from_rgba((0.16 * shade) as f32, (0.70 * shade) as f32, (0.70 * shade) as f32, 1.0)
             .unwrap_or(Color::BLACK);
-        fill(&[(a.x, a.z), (b.x, b.z), (c.x, c.z)], color);
+        fill(&[(a.x, a.z), (b.x, b.z), (c.x, c.z)], color, false);
     }
     encode(&pixmap)
 }

@@ -1,5 +1,6 @@
 //! One module per subcommand; each turns parsed arguments into library calls.
 mod profiles;
+mod slice_sla;
 
 use crate::cli::Command;
 use crate::failure::Failure;
@@ -7,5 +8,6 @@ use crate::failure::Failure;
 pub fn run(command: Command) -> Result<(), Failure> {
     match command {
         Command::Profiles(command) => profiles::run(command),
+        Command::Slice(args) => slice_sla::run(&args),
     }
 }
