@@ -196,6 +196,7 @@ fn supports(part: &[Region], printer: &SlaPrinter, options: &SlaOptions) -> (Vec
         self_support_mm: h / options.critical_angle_deg.to_radians().tan(),
         cover_radius_mm: s.max_spacing_mm / 2.0,
         min_area_mm2: (s.tip_diameter_mm / 2.0).powi(2),
+        layer_height_mm: h,
         first_layer,
     };
     let points = points::support_points(part, &rules);

@@ -34,6 +34,7 @@ pub struct PointRules {
     pub cover_radius_mm: f64,
     /// Leftover overhang smaller than this is ignored (islands never are).
     pub min_area_mm2: f64,
+    pub layer_height_mm: f64,
     /// The first layer that may get points (the layers below are the pad or
     /// sit on the platform).
     pub first_layer: usize,
@@ -54,7 +55,12 @@ pub fn support_points(layers: &[Region], rules: &PointRules) -> Vec<SupportPoint
             continue;
         }
         let bbox = unsupported.bbox().expanded(rules.cover_radius_mm);
-        let near: Vec<Point> = points.iter().map(SupportPoint::xy).filter(|p| bbox.contains(*p)).collect();
+        // A point holds the surface it touches, and a surface needing support
+        // is flatter than the critical angle (≤ 45° by default): one that climbed
+        // more than the cover radius since has left the point's disk.
+        let recent = (rules.cover_radius_mm / rules.layer_height_mm).ceil() as usize;
+        let near: Vec<Point> =
+            points.iter().filter(|p| p.layer + recent >= i && bbox.contains(p.xy())).map(SupportPoint::xy).collect();
         if !near.is_empty() {
             unsupported = unsupported.difference(&disks(&near, rules.cover_radius_mm));
         }
@@ -215,7 +221,13 @@ mod tests {
     }
 
     fn rules() -> PointRules {
-        PointRules { self_support_mm: 0.05, cover_radius_mm: 1.5, min_area_mm2: 0.01, first_layer: 0 }
+        PointRules {
+            self_support_mm: 0.05,
+            cover_radius_mm: 1.5,
+            min_area_mm2: 0.01,
+            layer_height_mm: 0.05,
+            first_layer: 0,
+        }
     }
 
     #[test]
@@ -232,6 +244,18 @@ mod tests {
             }
         }
         assert!(pts.len() < 60, "{} points for 60 mm²", pts.len());
+    }
+
+    #[test]
+    fn points_far_below_do_not_hold_a_higher_overhang() {
+        // Two slabs with one footprint, the upper one 5 mm above the lower.
+        let mut layers = vec![square(0.0, 0.0, 10.0, 6.0); 5];
+        layers.extend(vec![Region::empty(); 95]);
+        layers.extend(vec![square(0.0, 0.0, 10.0, 6.0); 5]);
+        let pts = support_points(&layers, &rules());
+        let lower = pts.iter().filter(|p| p.layer == 0).count();
+        let upper = pts.iter().filter(|p| p.layer == 100).count();
+        assert!(lower > 0 && upper == lower, "{lower} points under the lower slab, {upper} under the upper");
     }
 
     #[test]
