@@ -108,8 +108,14 @@ pub struct SlaLayer {
     pub z_mm: f64,
     pub part: Region,
     pub supports: Region,
-    /// Part ∪ supports: what the display lights.
-    pub solid: Region,
+}
+
+impl SlaLayer {
+    /// Part ∪ supports: what the display lights. Computed on demand: the
+    /// rasteriser does not need it (see [`rasterize_layer`]).
+    pub fn solid(&self) -> Region {
+        if self.supports.is_empty() { self.part.clone() } else { self.part.union(&self.supports) }
+    }
 }
 
 /// Everything decided before rasterising.
@@ -154,12 +160,14 @@ pub fn plan(mesh: &Mesh, printer: &SlaPrinter, options: &SlaOptions) -> Result<S
     }
     // Layers from the platform up, every one h thick and cut at its middle:
     // the layers under the part are empty (pad and supports only).
+    let clock = std::time::Instant::now();
     let stack = dualtile_slice::layers::slice_mesh(&placed.mesh, h, h, options.close_gaps_mm);
     let heights: Vec<f64> = stack.layers.iter().map(|l| l.slice_z_mm).collect();
     let part: Vec<Region> = stack.layers.into_iter().map(|l| l.region).collect();
     if part.iter().all(Region::is_empty) {
         return Err(SlaError::EmptyMesh);
     }
+    tracing::debug!(layers = part.len(), seconds = clock.elapsed().as_secs_f64(), "sla: sections");
     let (points, tree) = if options.supports { supports(&part, printer, options) } else { Default::default() };
     if options.supports {
         let b = tree.bbox();
@@ -179,10 +187,10 @@ pub fn plan(mesh: &Mesh, printer: &SlaPrinter, options: &SlaOptions) -> Result<S
         .zip(heights.into_par_iter())
         .map(|(part, z)| {
             let supports = if options.supports { tree.slice(z) } else { Region::empty() };
-            let solid = if supports.is_empty() { part.clone() } else { part.union(&supports) };
-            SlaLayer { z_mm: z, part, supports, solid }
+            SlaLayer { z_mm: z, part, supports }
         })
         .collect();
+    tracing::debug!(seconds = clock.elapsed().as_secs_f64(), "sla: layer regions");
     Ok(SlaPlan { placed, points, tree, layers, map, layer_height_mm: h })
 }
 
@@ -199,7 +207,9 @@ fn supports(part: &[Region], printer: &SlaPrinter, options: &SlaOptions) -> (Vec
         layer_height_mm: h,
         first_layer,
     };
+    let clock = std::time::Instant::now();
     let points = points::support_points(part, &rules);
+    tracing::debug!(points = points.len(), seconds = clock.elapsed().as_secs_f64(), "sla: support points");
     let rules = tree::TreeRules {
         layer_height: h,
         tip_radius: s.tip_diameter_mm / 2.0,
@@ -218,6 +228,12 @@ fn supports(part: &[Region], printer: &SlaPrinter, options: &SlaOptions) -> (Vec
         segments: options.pillar_segments,
     };
     let tree = tree::build_tree(&points, part, &rules);
+    tracing::debug!(
+        pillars = tree.pillars.len(),
+        braces = tree.braces.len(),
+        seconds = clock.elapsed().as_secs_f64(),
+        "sla: support tree"
+    );
     (points, tree)
 }
 
@@ -230,10 +246,19 @@ pub struct RenderedLayer {
 }
 
 /// The layer's image at the display's resolution.
+///
+/// Part and supports are drawn together without a boolean union: both follow
+/// the geometry's orientation rule, so where they overlap the winding is 2
+/// and the rasteriser's clamp lights the pixel once. Only pixels that an edge
+/// of each crosses can come out brighter than the union's exact coverage.
 pub fn rasterize_layer(plan: &SlaPlan, layer: &SlaLayer) -> GreyImage {
     let map = &plan.map;
-    let rings: Vec<Vec<Point>> =
-        layer.solid.rings().map(|ring| ring.points().iter().map(|&p| map.to_pixel(p)).collect()).collect();
+    let rings: Vec<Vec<Point>> = layer
+        .part
+        .rings()
+        .chain(layer.supports.rings())
+        .map(|ring| ring.points().iter().map(|&p| map.to_pixel(p)).collect())
+        .collect();
     raster::rasterize(rings.iter().map(Vec::as_slice), map.width_px, map.height_px)
 }
 

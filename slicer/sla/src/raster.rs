@@ -183,6 +183,15 @@ mod tests {
     }
 
     #[test]
+    fn overlapping_rings_of_one_orientation_light_pixels_once() {
+        let a = rect(1.0, 1.0, 6.0, 6.0);
+        let b = rect(3.0, 3.0, 8.0, 8.0);
+        let img = rasterize([a.as_slice(), b.as_slice()], 10, 10);
+        assert_eq!(img.lit_pixels(), 25.0 + 25.0 - 9.0);
+        assert_eq!(img.get(4, 4), 255);
+    }
+
+    #[test]
     fn parts_outside_the_image_are_dropped() {
         let img = rasterize([rect(-5.0, -5.0, 2.0, 2.0).as_slice()], 4, 4);
         assert_eq!(img.lit_pixels(), 4.0);

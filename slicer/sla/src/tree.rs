@@ -129,7 +129,7 @@ impl SupportTree {
             }
         }
         rings.extend(self.braces.iter().filter_map(|b| b.section(z, self.segments)));
-        let solids = Region::union_of(&rings);
+        let solids = union_of_convex(rings);
         if z < self.pad_top_z && !self.pad.is_empty() { solids.union(&self.pad) } else { solids }
     }
 
@@ -142,6 +142,53 @@ impl SupportTree {
         }
         b
     }
+}
+
+/// The union of convex rings: only rings whose boxes overlap go through the
+/// boolean engine; lone ones are taken as they are. Most pillars stand apart,
+/// so this is far cheaper than one big union and gives the same region.
+pub fn union_of_convex(rings: Vec<Polygon>) -> Region {
+    let boxes: Vec<BoundingBox> = rings.iter().map(Polygon::bbox).collect();
+    let mut order: Vec<usize> = (0..rings.len()).collect();
+    order.sort_by(|&a, &b| boxes[a].min.x.total_cmp(&boxes[b].min.x));
+    let mut parent: Vec<usize> = (0..rings.len()).collect();
+    let mut active: Vec<usize> = Vec::new();
+    for &i in &order {
+        active.retain(|&j| boxes[j].max.x >= boxes[i].min.x);
+        for &j in &active {
+            if boxes[i].overlaps(&boxes[j]) {
+                let (a, b) = (root(&mut parent, i), root(&mut parent, j));
+                parent[a] = b;
+            }
+        }
+        active.push(i);
+    }
+    let mut groups: std::collections::HashMap<usize, Vec<usize>> = std::collections::HashMap::new();
+    for i in 0..rings.len() {
+        let r = root(&mut parent, i);
+        groups.entry(r).or_default().push(i);
+    }
+    let mut rings: Vec<Option<Polygon>> = rings.into_iter().map(Some).collect();
+    let mut region = Region::empty();
+    for members in groups.into_values() {
+        let mut group: Vec<Polygon> = members.iter().filter_map(|&i| rings[i].take()).collect();
+        if group.len() == 1 {
+            let outer = group.remove(0).to_ccw();
+            region.parts.push(dualtile_geom::PolygonWithHoles { outer, holes: Vec::new() });
+        } else {
+            region.parts.extend(Region::union_of(&group).parts);
+        }
+    }
+    region
+}
+
+/// Union-find root with path halving.
+fn root(parent: &mut [usize], mut i: usize) -> usize {
+    while parent[i] != i {
+        parent[i] = parent[parent[i]];
+        i = parent[i];
+    }
+    i
 }
 
 /// Builds pillars for `points` under the part whose layer regions are `part`
@@ -181,15 +228,20 @@ fn layer_mid(k: usize, h: f64) -> f64 {
     (k as f64 + 0.5) * h
 }
 
-/// Distance from p to the region (0 inside), with a bounding-box shortcut.
-fn distance_to(region: &Region, bbox: &BoundingBox, p: Point, limit: f64) -> f64 {
+/// Whether the region comes within `limit` of p (or contains it): boxes
+/// first, then edges near p, and the inside test only when no edge is near.
+fn within(region: &Region, bbox: &BoundingBox, p: Point, limit: f64) -> bool {
     if region.is_empty() || !bbox.expanded(limit).contains(p) {
-        return f64::INFINITY;
+        return false;
     }
-    if region.contains(p) {
-        return 0.0;
-    }
-    region.rings().flat_map(Polygon::edges).map(|(a, b)| segment_distance(p, a, b)).fold(f64::INFINITY, f64::min)
+    let near_edge = region.rings().any(|ring| {
+        ring.points().iter().zip(ring.points().iter().cycle().skip(1)).any(|(&a, &b)| {
+            (a.x.min(b.x) - limit <= p.x && p.x <= a.x.max(b.x) + limit)
+                && (a.y.min(b.y) - limit <= p.y && p.y <= a.y.max(b.y) + limit)
+                && segment_distance(p, a, b) < limit
+        })
+    });
+    near_edge || region.contains(p)
 }
 
 fn segment_distance(p: Point, a: Point, b: Point) -> f64 {
@@ -210,7 +262,7 @@ fn route(point: SupportPoint, part: &[Region], boxes: &[BoundingBox], r: &TreeRu
     let blocked = (0..point.layer)
         .rev()
         .filter(|&k| layer_mid(k, h) < shaft_top)
-        .find(|&k| distance_to(&part[k], &boxes[k], p, keep_off) < keep_off);
+        .find(|&k| within(&part[k], &boxes[k], p, keep_off));
     let frustum = |z0, r0, z1, r1| Frustum { x, y, z0, r0, z1, r1 };
     let Some(k) = blocked else {
         let base = r.pad_thickness;
@@ -319,7 +371,7 @@ fn brace(tree: &mut SupportTree, part: &[Region], boxes: &[BoundingBox], r: &Tre
                 }
                 let c = s + (e - s) * ((zm - z) / d);
                 let keep_off = r.brace_radius * std::f64::consts::SQRT_2 + r.clearance;
-                distance_to(&part[k], &boxes[k], c, keep_off) >= keep_off
+                !within(&part[k], &boxes[k], c, keep_off)
             });
             if clear {
                 tree.braces.push(rod);
@@ -409,6 +461,21 @@ mod tests {
         }
         let tree = build_tree(&[point(0.0, 0.0, 200)], &part, &rules());
         assert_eq!((tree.pillars.len(), tree.dropped_points), (0, 1));
+    }
+
+    #[test]
+    fn the_clustered_union_equals_the_full_union() {
+        let rings: Vec<Polygon> = (0..40)
+            .map(|k| {
+                let k = f64::from(k);
+                disk(Point::new((k * 1.7) % 9.0, (k * 2.9) % 7.0), 0.3 + (k % 5.0) * 0.2, 24)
+            })
+            .collect();
+        let fast = union_of_convex(rings.clone());
+        let full = Region::union_of(&rings);
+        assert!((fast.area() - full.area()).abs() < 1e-3, "{} vs {}", fast.area(), full.area());
+        assert!(fast.xor(&full).area() < 1e-3);
+        assert!(union_of_convex(Vec::new()).is_empty());
     }
 
     #[test]

@@ -226,7 +226,7 @@ fn lit_matches_regions(o: &Opened, plan: &SlaPlan) {
     let px = pixel_area(o);
     for (i, (img, layer)) in o.layers.iter().zip(&plan.layers).enumerate() {
         let lit = img.lit() * px;
-        let want = layer.solid.area();
+        let want = layer.solid().area();
         assert!((lit - want).abs() <= 0.01 * want + 2.0 * px, "layer {i}: lit {lit:.4} mm² vs solid {want:.4} mm²");
     }
 }
