@@ -13,6 +13,11 @@ use dualtile_sla::archive::{ArchiveMeta, write_sl1};
 use dualtile_sla::{SlaOptions, plan, rasterize_layer, render};
 
 fn main() {
+    // Stage timings from the library's debug events: RUST_LOG=dualtile_sla=debug.
+    tracing_subscriber::fmt()
+        .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
+        .with_writer(std::io::stderr)
+        .init();
     let diameter: f64 = std::env::var("SLA_BENCH_DIAMETER_MM").ok().and_then(|s| s.parse().ok()).unwrap_or(75.0);
     let set = ProfileSet::builtin().expect("shipped profiles load");
     let printer = set.sla_printer("prusa-sl1s").expect("SL1S profile").clone();

@@ -9,6 +9,7 @@
 //! pillar can neither reach the pad nor land is dropped (and counted).
 use dualtile_geom::{BoundingBox, Join, Point, Polygon, Region};
 use glam::DVec3;
+use rayon::prelude::*;
 
 use crate::points::{SupportPoint, disk};
 
@@ -196,15 +197,16 @@ fn root(parent: &mut [usize], mut i: usize) -> usize {
 pub fn build_tree(points: &[SupportPoint], part: &[Region], rules: &TreeRules) -> SupportTree {
     let h = rules.layer_height;
     let pad_top = rules.pad_thickness;
-    let boxes: Vec<BoundingBox> = part.iter().map(Region::bbox).collect();
+    let index: Vec<EdgeBands> = part.par_iter().map(EdgeBands::new).collect();
     let mut tree = SupportTree { pad_top_z: pad_top, segments: rules.segments, ..SupportTree::default() };
-    for &point in points {
-        match route(point, part, &boxes, rules) {
+    let routed: Vec<Option<Pillar>> = points.par_iter().map(|&point| route(point, &index, rules)).collect();
+    for pillar in routed {
+        match pillar {
             Some(pillar) => tree.pillars.push(pillar),
             None => tree.dropped_points += 1,
         }
     }
-    brace(&mut tree, part, &boxes, rules);
+    brace(&mut tree, &index, rules);
     let bases: Vec<Point> =
         tree.pillars.iter().filter(|p| p.foot == Foot::Pad).map(|p| Point::new(p.point.x, p.point.y)).collect();
     if pad_top > 0.0 {
@@ -228,20 +230,74 @@ fn layer_mid(k: usize, h: f64) -> f64 {
     (k as f64 + 0.5) * h
 }
 
-/// Whether the region comes within `limit` of p (or contains it): boxes
-/// first, then edges near p, and the inside test only when no edge is near.
-fn within(region: &Region, bbox: &BoundingBox, p: Point, limit: f64) -> bool {
-    if region.is_empty() || !bbox.expanded(limit).contains(p) {
-        return false;
+/// A layer's boundary edges bucketed into horizontal bands, so "is the part
+/// within r of p" and "is p inside" look at a few edges instead of all.
+struct EdgeBands {
+    bbox: BoundingBox,
+    y0: f64,
+    band: f64,
+    bands: Vec<Vec<(Point, Point)>>,
+}
+
+impl EdgeBands {
+    const BAND_MM: f64 = 1.0;
+
+    fn new(region: &Region) -> Self {
+        let bbox = region.bbox();
+        if region.is_empty() {
+            return Self { bbox, y0: 0.0, band: Self::BAND_MM, bands: Vec::new() };
+        }
+        let count = ((bbox.max.y - bbox.min.y) / Self::BAND_MM).floor() as usize + 1;
+        let mut bands = vec![Vec::new(); count];
+        for (a, b) in region.rings().flat_map(Polygon::edges) {
+            let lo = ((a.y.min(b.y) - bbox.min.y) / Self::BAND_MM).floor() as usize;
+            let hi = (((a.y.max(b.y) - bbox.min.y) / Self::BAND_MM).floor() as usize).min(count - 1);
+            for band in &mut bands[lo.min(count - 1)..=hi] {
+                band.push((a, b));
+            }
+        }
+        Self { bbox, y0: bbox.min.y, band: Self::BAND_MM, bands }
     }
-    let near_edge = region.rings().any(|ring| {
-        ring.points().iter().zip(ring.points().iter().cycle().skip(1)).any(|(&a, &b)| {
+
+    fn band_of(&self, y: f64) -> usize {
+        (((y - self.y0) / self.band).floor().max(0.0) as usize).min(self.bands.len().saturating_sub(1))
+    }
+
+    /// Whether the region comes within `limit` of p or contains it.
+    fn within(&self, p: Point, limit: f64) -> bool {
+        if self.bands.is_empty() || !self.bbox.expanded(limit).contains(p) {
+            return false;
+        }
+        let (lo, hi) = (self.band_of(p.y - limit), self.band_of(p.y + limit));
+        let near = self.bands[lo..=hi].iter().flatten().any(|&(a, b)| {
             (a.x.min(b.x) - limit <= p.x && p.x <= a.x.max(b.x) + limit)
                 && (a.y.min(b.y) - limit <= p.y && p.y <= a.y.max(b.y) + limit)
                 && segment_distance(p, a, b) < limit
-        })
-    });
-    near_edge || region.contains(p)
+        });
+        near || self.contains(p)
+    }
+
+    /// Whether a boundary edge passes within `limit` of p.
+    fn within_edges(&self, p: Point, limit: f64) -> bool {
+        if self.bands.is_empty() {
+            return false;
+        }
+        let (lo, hi) = (self.band_of(p.y - limit), self.band_of(p.y + limit));
+        self.bands[lo..=hi].iter().flatten().any(|&(a, b)| segment_distance(p, a, b) < limit)
+    }
+
+    /// Even-odd crossing test on the edges of p's band (the region's rings
+    /// never overlap, so parity is containment).
+    fn contains(&self, p: Point) -> bool {
+        if self.bands.is_empty() || !self.bbox.contains(p) {
+            return false;
+        }
+        let crossings = self.bands[self.band_of(p.y)]
+            .iter()
+            .filter(|(a, b)| (a.y <= p.y) != (b.y <= p.y) && a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x) > p.x)
+            .count();
+        crossings % 2 == 1
+    }
 }
 
 fn segment_distance(p: Point, a: Point, b: Point) -> f64 {
@@ -250,7 +306,7 @@ fn segment_distance(p: Point, a: Point, b: Point) -> f64 {
     p.distance(a + ab * t)
 }
 
-fn route(point: SupportPoint, part: &[Region], boxes: &[BoundingBox], r: &TreeRules) -> Option<Pillar> {
+fn route(point: SupportPoint, index: &[EdgeBands], r: &TreeRules) -> Option<Pillar> {
     let h = r.layer_height;
     let (x, y) = (point.x, point.y);
     let p = Point::new(x, y);
@@ -259,10 +315,8 @@ fn route(point: SupportPoint, part: &[Region], boxes: &[BoundingBox], r: &TreeRu
     let shaft_top = contact - r.tip_length;
     let keep_off = r.pillar_radius + r.clearance;
     // The highest layer below the tip that the shaft would touch.
-    let blocked = (0..point.layer)
-        .rev()
-        .filter(|&k| layer_mid(k, h) < shaft_top)
-        .find(|&k| within(&part[k], &boxes[k], p, keep_off));
+    let blocked =
+        (0..point.layer).rev().filter(|&k| layer_mid(k, h) < shaft_top).find(|&k| index[k].within(p, keep_off));
     let frustum = |z0, r0, z1, r1| Frustum { x, y, z0, r0, z1, r1 };
     let Some(k) = blocked else {
         let base = r.pad_thickness;
@@ -292,7 +346,7 @@ fn route(point: SupportPoint, part: &[Region], boxes: &[BoundingBox], r: &TreeRu
     let reach = (r.tip_length / h).ceil() as usize + 1;
     let landing = (k.saturating_sub(reach)..=k)
         .rev()
-        .find(|&j| part[j].contains(p) && boundary_distance(&part[j], p) >= r.tip_radius)?;
+        .find(|&j| index[j].contains(p) && !index[j].within_edges(p, r.tip_radius))?;
     let foot_z = (landing + 1) as f64 * h;
     let bottom = foot_z - r.penetration;
     let foot = Foot::Model { z: foot_z };
@@ -318,13 +372,9 @@ fn route(point: SupportPoint, part: &[Region], boxes: &[BoundingBox], r: &TreeRu
     })
 }
 
-fn boundary_distance(region: &Region, p: Point) -> f64 {
-    region.rings().flat_map(Polygon::edges).map(|(a, b)| segment_distance(p, a, b)).fold(f64::INFINITY, f64::min)
-}
-
 /// Zig-zag braces at 45° between each tall pillar and its nearest neighbour,
 /// over the height their shafts share; a rod that would touch the part is left out.
-fn brace(tree: &mut SupportTree, part: &[Region], boxes: &[BoundingBox], r: &TreeRules) {
+fn brace(tree: &mut SupportTree, index: &[EdgeBands], r: &TreeRules) {
     let shafts: Vec<(usize, Point, (f64, f64))> = tree
         .pillars
         .iter()
@@ -363,7 +413,7 @@ fn brace(tree: &mut SupportTree, part: &[Region], boxes: &[BoundingBox], r: &Tre
             let (s, e) = if from_a { (a, b) } else { (b, a) };
             let rod = Brace { a: DVec3::new(s.x, s.y, z), b: DVec3::new(e.x, e.y, z + d), radius: r.brace_radius };
             let k0 = (z / h).floor() as usize;
-            let k1 = (((z + d) / h).ceil() as usize).min(part.len());
+            let k1 = (((z + d) / h).ceil() as usize).min(index.len());
             let clear = (k0..k1).all(|k| {
                 let zm = layer_mid(k, h);
                 if zm < z || zm > z + d {
@@ -371,7 +421,7 @@ fn brace(tree: &mut SupportTree, part: &[Region], boxes: &[BoundingBox], r: &Tre
                 }
                 let c = s + (e - s) * ((zm - z) / d);
                 let keep_off = r.brace_radius * std::f64::consts::SQRT_2 + r.clearance;
-                !within(&part[k], &boxes[k], c, keep_off)
+                !index[k].within(c, keep_off)
             });
             if clear {
                 tree.braces.push(rod);
@@ -461,6 +511,22 @@ mod tests {
         }
         let tree = build_tree(&[point(0.0, 0.0, 200)], &part, &rules());
         assert_eq!((tree.pillars.len(), tree.dropped_points), (0, 1));
+    }
+
+    #[test]
+    fn edge_bands_agree_with_the_region() {
+        let ring = square(Point::ZERO, 6.0).difference(&Region::from_polygon(&disk(Point::new(0.5, -0.3), 3.7, 40)));
+        let bands = EdgeBands::new(&ring);
+        for i in 0..60 {
+            for j in 0..60 {
+                // Off the grid of the square's edges: on-boundary points may go either way.
+                let p = Point::new(-7.5 + f64::from(i) * 0.25 + 0.011, -7.5 + f64::from(j) * 0.25 + 0.013);
+                assert_eq!(bands.contains(p), ring.contains(p), "{p:?}");
+                let near = ring.rings().flat_map(Polygon::edges).any(|(a, b)| segment_distance(p, a, b) < 0.7);
+                assert_eq!(bands.within(p, 0.7), near || ring.contains(p), "{p:?}");
+            }
+        }
+        assert!(!EdgeBands::new(&Region::empty()).within(Point::ZERO, 1.0));
     }
 
     #[test]
