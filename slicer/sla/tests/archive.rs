@@ -412,3 +412,24 @@ fn a_part_that_does_not_fit_is_refused_with_its_size() {
     bad.critical_angle_deg = 120.0;
     assert!(plan(&wide, &printer, &bad).unwrap_err().to_string().contains("critical_angle_deg"));
 }
+
+/// The full-resolution case: a 75 mm sphere shell on the shipped SL1S
+/// (1620 × 2560 px, 0.05 mm layers, 1620 layers). Heavy: run in release,
+/// `cargo test --release -p dualtile-sla --test archive -- --ignored`.
+#[test]
+#[ignore = "full SL1S resolution; run in release"]
+fn a_sphere_shell_at_full_sl1s_resolution() {
+    let set = ProfileSet::builtin().unwrap();
+    let printer = set.sla_printer("prusa-sl1s").unwrap().clone();
+    let shell = shapes::sphere_shell(Vec3::ZERO, 37.5, 1.2, 128, 256);
+    let (plan, bytes) = sl1(&shell, &printer, &SlaOptions::default());
+    let o = open(&bytes);
+    check_common(&o, &printer, &plan);
+    assert_eq!(o.layers.len(), 1620, "1 mm pad + 5 mm elevation + 75 mm shell at 0.05 mm");
+    assert_eq!((o.layers[0].width, o.layers[0].height), (1620, 2560));
+    check_part_sections(&plan.placed.mesh, &plan, |_| None);
+    lit_matches_regions(&o, &plan);
+    assert_islands_connected(&o);
+    assert_eq!(plan.tree.dropped_points, 0);
+    assert!(!plan.tree.braces.is_empty(), "the cavity's tall pillars are braced");
+}
