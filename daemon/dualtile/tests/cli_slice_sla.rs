@@ -36,7 +36,7 @@ fn slice_writes_an_sl1_archive_and_a_preview() {
         mesh.to_str().unwrap(),
         "--profile",
         "tiny-sl1s",
-        "--dir",
+        "--profiles-dir",
         dir.path().join("tiny-sl1s.toml").to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),

@@ -1,5 +1,6 @@
 //! One module per subcommand; each turns parsed arguments into library calls.
 mod profiles;
+pub mod slice;
 mod slice_sla;
 
 use crate::cli::Command;
@@ -8,6 +9,6 @@ use crate::failure::Failure;
 pub fn run(command: Command) -> Result<(), Failure> {
     match command {
         Command::Profiles(command) => profiles::run(command),
-        Command::Slice(args) => slice_sla::run(&args),
+        Command::Slice(args) => slice::run(&args),
     }
 }
