@@ -146,7 +146,12 @@ pub fn config_ini(
 
 /// The `prusaslicer.ini` that PrusaSlicer's and UVtools' readers take the
 /// display and print settings from.
-pub fn prusaslicer_ini(printer: &SlaPrinter, resin: &Resin, meta: &ArchiveMeta) -> BTreeMap<String, String> {
+pub fn prusaslicer_ini(
+    printer: &SlaPrinter,
+    resin: &Resin,
+    meta: &ArchiveMeta,
+    plan: &SlaPlan,
+) -> BTreeMap<String, String> {
     let d = prusa_display(&printer.display);
     let s = &printer.supports;
     let e = &resin.exposure;
@@ -184,7 +189,7 @@ pub fn prusaslicer_ini(printer: &SlaPrinter, resin: &Resin, meta: &ArchiveMeta) 
     put("max_print_height", num(printer.display.max_print_height_mm));
     put("min_exposure_time", "0.1".into());
     put("min_initial_exposure_time", "0.1".into());
-    put("pad_enable", flag(s.pad_thickness_mm > 0.0));
+    put("pad_enable", flag(!plan.tree.pad.is_empty()));
     put("pad_wall_thickness", num(s.pad_thickness_mm));
     put("printer_model", printer.printer_model.clone());
     put("printer_settings_id", meta.printer_profile.clone());
@@ -201,7 +206,7 @@ pub fn prusaslicer_ini(printer: &SlaPrinter, resin: &Resin, meta: &ArchiveMeta) 
     put("support_head_front_diameter", num(s.tip_diameter_mm));
     put("support_object_elevation", num(s.elevation_mm));
     put("support_pillar_diameter", num(s.pillar_diameter_mm));
-    put("supports_enable", "1".into());
+    put("supports_enable", flag(!plan.tree.pillars.is_empty()));
     put("thumbnails", THUMBNAILS.iter().map(|(w, h)| format!("{w}x{h}")).collect::<Vec<_>>().join(","));
     m
 }
@@ -254,7 +259,7 @@ pub fn write_sl1<W: Write + Seek>(
     zip.start_file("config.ini", text)?;
     zip.write_all(to_ini(&config_ini(printer, resin, meta, &stats)).as_bytes())?;
     zip.start_file("prusaslicer.ini", text)?;
-    zip.write_all(to_ini(&prusaslicer_ini(printer, resin, meta)).as_bytes())?;
+    zip.write_all(to_ini(&prusaslicer_ini(printer, resin, meta, plan)).as_bytes())?;
     for (i, layer) in layers.iter().enumerate() {
         zip.start_file(layer_name(&meta.job_name, i), stored)?;
         zip.write_all(&layer.png)?;

@@ -259,6 +259,7 @@ fn a_cube_without_supports_lights_exactly_its_squares() {
     }
     check_part_sections(&plan.placed.mesh, &plan, |_| Some(100.0));
     assert_islands_connected(&o);
+    assert_eq!((o.slicer["supports_enable"].as_str(), o.slicer["pad_enable"].as_str()), ("0", "0"));
 }
 
 #[test]
