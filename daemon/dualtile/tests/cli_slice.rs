@@ -51,14 +51,23 @@ fn slices_an_stl_into_gcode_and_a_layer_preview() {
 }
 
 #[test]
-fn an_sla_profile_is_a_clear_user_error() {
+fn an_sla_profile_with_a_filament_is_a_clear_user_error() {
     let dir = tempfile::tempdir().unwrap();
     let mesh = dir.path().join("cube.stl");
     std::fs::write(&mesh, shapes::cuboid(Vec3::ZERO, Vec3::splat(10.0)).to_binary_stl()).unwrap();
-    let output =
-        dualtile(&["slice", "--mesh", mesh.to_str().unwrap(), "--profile", "prusa-sl1s", "--out", "/nonexistent"]);
+    let output = dualtile(&[
+        "slice",
+        "--mesh",
+        mesh.to_str().unwrap(),
+        "--profile",
+        "prusa-sl1s",
+        "--material",
+        "pla",
+        "--out",
+        "/nonexistent",
+    ]);
     assert_eq!(output.status.code(), Some(2));
-    assert!(stderr(&output).contains("error: `prusa-sl1s` is an SLA printer: SLA slicing is not available yet"));
+    assert!(stderr(&output).contains("error: `pla` is a filament material; an SLA print needs a resin"));
 }
 
 #[test]

@@ -7,6 +7,7 @@ pub mod sim_printer;
 pub mod stream;
 pub mod tile;
 pub mod slice;
+mod slice_sla;
 
 use crate::cli::Command;
 use crate::failure::Failure;

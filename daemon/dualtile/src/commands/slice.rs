@@ -15,12 +15,12 @@ pub struct SliceArgs {
     /// The mesh: .stl (binary or ASCII), .obj or .3mf.
     #[arg(long)]
     pub mesh: PathBuf,
-    /// FDM printer profile name, e.g. `prusa-mk3s`.
+    /// Printer profile name, e.g. `prusa-mk3s` (FDM) or `prusa-sl1s` (SLA).
     #[arg(long)]
     pub profile: String,
-    /// Filament profile name.
-    #[arg(long, default_value = "pla")]
-    pub material: String,
+    /// Material profile name [default: `pla` for FDM, `standard-resin` for SLA].
+    #[arg(long)]
+    pub material: Option<String>,
     /// Where supports may be generated.
     #[arg(long, value_enum, default_value_t = Supports::Auto)]
     pub supports: Supports,
@@ -33,6 +33,9 @@ pub struct SliceArgs {
     /// Also load the profiles in this file or folder.
     #[arg(long)]
     pub profiles_dir: Option<PathBuf>,
+    /// SLA: keep the mesh's orientation or choose the one needing least support.
+    #[arg(long, value_enum, default_value_t = super::slice_sla::OrientArg::Keep)]
+    pub orient: super::slice_sla::OrientArg,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -55,22 +58,18 @@ pub fn run(args: &SliceArgs) -> Result<(), Failure> {
     let set = super::profiles::load(args.profiles_dir.as_deref())?;
     let printer = match &set.printer(&args.profile).map_err(Failure::user)?.profile {
         Printer::Fdm(p) => p,
-        Printer::Sla(_) => {
-            return Err(Failure::user(format!(
-                "`{}` is an SLA printer: SLA slicing is not available yet; choose an FDM printer profile",
-                args.profile
-            )));
-        }
+        Printer::Sla(sla) => return super::slice_sla::run(args, &set, sla),
         other @ Printer::Laser(_) => {
             return Err(Failure::user(format!("`{}` is a {} profile, not an FDM printer", args.profile, other.kind())));
         }
     };
-    let filament = match &set.material(&args.material).map_err(Failure::user)?.profile {
+    let material = args.material.as_deref().unwrap_or("pla");
+    let filament = match &set.material(material).map_err(Failure::user)?.profile {
         Material::Filament(f) => f,
         other => {
             return Err(Failure::user(format!(
                 "`{}` is a {} material; an FDM print needs a filament",
-                args.material,
+                material,
                 other.kind()
             )));
         }
