@@ -9,8 +9,8 @@ use dualtile_tiling::{SearchOptions, Tiling, library, tile};
 /// numbers plus a small margin.
 const PAIRS: [(&str, &str, &str, f64, f64); 3] = [
     ("camel", "dog", "flip2", 0.08, 0.50),
-    ("swan", "lily", "flip1", 0.08, 0.48),
-    ("bird", "fish", "flip2", 0.08, 0.35),
+    ("swan", "lily", "flip2", 0.08, 0.45),
+    ("bird", "fish", "translation", 0.08, 0.31),
 ];
 
 fn run(pair: (&str, &str, &str, f64, f64)) {
