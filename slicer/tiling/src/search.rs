@@ -33,8 +33,12 @@ pub struct SearchOptions {
     /// quotient differs from S2's by more than this are not matched (default 0.2).
     pub iq_reject: f64,
     /// Also try every choice with its vertices pushed outwards by each of
-    /// these shares of S1's bounding-box diagonal (default 0.03; adding 0.06
-    /// measured 3x the schemes, twice the time and no lower E on the shipped pairs).
+    /// these shares of S1's bounding-box diagonal (default 0.03 and 0.015:
+    /// the smaller spike lowered E and hollow phi on all three shipped pairs,
+    /// camel/dog 0.49 -> 0.45, swan/lily 0.43 -> 0.40, for 25% more time;
+    /// adding 0.06 measured 3x the schemes, twice the time and no lower E;
+    /// 0.008 or 0.02/0.01 instead no better; 24 candidates instead of 20
+    /// helped bird/fish only, at 1.5x the time).
     pub spikes: Vec<f64>,
     /// Also try S2 mirrored (default true).
     pub mirror: bool,
@@ -52,7 +56,7 @@ impl Default for SearchOptions {
             min_arc_share: 0.06,
             max_area_ratio: 4.0,
             iq_reject: 0.2,
-            spikes: vec![0.03],
+            spikes: vec![0.03, 0.015],
             mirror: true,
             morph: MorphOptions::default(),
         }
