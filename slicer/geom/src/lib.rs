@@ -8,10 +8,10 @@
 //!   deterministic. All other tolerances live in [`tolerance`] too.
 mod arc;
 mod bbox;
-mod fit;
-mod hull;
 pub mod canvas;
 mod clip;
+mod fit;
+mod hull;
 mod polygon;
 pub mod raster;
 mod region;

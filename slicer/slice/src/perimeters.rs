@@ -117,7 +117,7 @@ fn centre_path(piece: &PolygonWithHoles) -> (Vec<Point>, bool) {
 }
 
 pub fn path_length(points: &[Point], closed: bool) -> f64 {
-    let open: f64 = points.windows(2).map(|w| w[0].distance(w[1])).sum();
+    let open = dualtile_geom::polyline_length(points);
     if closed && points.len() > 2 { open + points[points.len() - 1].distance(points[0]) } else { open }
 }
 

@@ -4,10 +4,10 @@ mod profiles;
 mod run;
 mod serve;
 pub mod sim_printer;
-pub mod stream;
-pub mod tile;
 pub mod slice;
 mod slice_sla;
+pub mod stream;
+pub mod tile;
 
 use crate::cli::Command;
 use crate::failure::Failure;
