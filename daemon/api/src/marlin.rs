@@ -46,17 +46,7 @@ pub fn spawn(
 ) -> std::io::Result<PrinterHandle> {
     let max_line_bytes = config.max_line_bytes;
     let printer = Printer::spawn(transport, config)?;
-    let status = PrinterStatus {
-        name: setup.name.clone(),
-        kind: "fdm".into(),
-        profile: setup.profile.clone(),
-        port: setup.port.clone(),
-        state: PrinterState::Idle,
-        job: None,
-        progress: 0.0,
-        temperatures: Temperatures::default(),
-        message: None,
-    };
+    let status = PrinterStatus::idle(&setup, Temperatures::default());
     let (status_tx, status_rx) = watch::channel(status);
     let (commands, rx) = mpsc::channel(16);
     let handle = PrinterHandle::from_parts(setup.name.clone(), commands, status_rx);

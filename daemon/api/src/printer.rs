@@ -61,6 +61,23 @@ pub struct PrinterStatus {
     pub message: Option<String>,
 }
 
+impl PrinterStatus {
+    /// A printer that has just been set up: idle, no job, no message.
+    pub fn idle(setup: &PrinterSetup, temperatures: Temperatures) -> Self {
+        Self {
+            name: setup.name.clone(),
+            kind: "fdm".into(),
+            profile: setup.profile.clone(),
+            port: setup.port.clone(),
+            state: PrinterState::Idle,
+            job: None,
+            progress: 0.0,
+            temperatures,
+            message: None,
+        }
+    }
+}
+
 #[derive(Debug)]
 pub enum Command {
     Start {
@@ -144,17 +161,7 @@ pub struct PrinterSetup {
 
 /// Start the task that owns `link`.
 pub fn spawn<L: PrinterLink>(setup: PrinterSetup, link: L, reports: mpsc::Sender<Report>) -> PrinterHandle {
-    let status = PrinterStatus {
-        name: setup.name.clone(),
-        kind: "fdm".into(),
-        profile: setup.profile.clone(),
-        port: setup.port.clone(),
-        state: PrinterState::Idle,
-        job: None,
-        progress: 0.0,
-        temperatures: link.temperatures(),
-        message: None,
-    };
+    let status = PrinterStatus::idle(&setup, link.temperatures());
     let (status_tx, status_rx) = watch::channel(status);
     let (commands, rx) = mpsc::channel(16);
     let name = setup.name.clone();
