@@ -55,6 +55,24 @@ fn harmonics() -> impl Strategy<Value = Vec<(f64, f64, f64)>> {
         })
 }
 
+/// The shared property: a random cross as S1 and a random blob as S2 give,
+/// under every rule, either no scheme or one that passes every tiling check
+/// inside `run`, and at least one rule finds a scheme.
+fn every_rule_tiles(half: (f64, f64), arms: [f64; 4], angle: f64, h2: &[(f64, f64, f64)]) -> Result<(), TestCaseError> {
+    // Harmonics too weak for a concavity give a convex blob, which import refuses.
+    let s2 = try_blob("s2", h2, 30.0);
+    prop_assume!(s2.is_ok());
+    let (s1, s2) = (cross("s1", half, arms, angle), s2.unwrap());
+    let mut any = false;
+    for rule in Rule::ALL {
+        let result = run(rule, &s1, &s2);
+        prop_assert!(result.is_ok(), "{:?}", result.err());
+        any |= result.unwrap().is_some();
+    }
+    prop_assert!(any, "no rule found a scheme");
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 4, .. ProptestConfig::default() })]
     #[test]
@@ -64,17 +82,7 @@ proptest! {
         angle in 0.0..6.3f64,
         h2 in harmonics(),
     ) {
-        // Harmonics too weak for a concavity give a convex blob, which import refuses.
-        let s2 = try_blob("s2", &h2, 30.0);
-        prop_assume!(s2.is_ok());
-        let (s1, s2) = (cross("s1", half, arms, angle), s2.unwrap());
-        let mut any = false;
-        for rule in Rule::ALL {
-            let result = run(rule, &s1, &s2);
-            prop_assert!(result.is_ok(), "{:?}", result.err());
-            any |= result.unwrap().is_some();
-        }
-        prop_assert!(any, "no rule found a scheme");
+        every_rule_tiles(half, arms, angle, &h2)?;
     }
 }
 
@@ -90,17 +98,7 @@ proptest! {
         angle in 0.0..6.3f64,
         h2 in harmonics(),
     ) {
-        // Harmonics too weak for a concavity give a convex blob, which import refuses.
-        let s2 = try_blob("s2", &h2, 30.0);
-        prop_assume!(s2.is_ok());
-        let (s1, s2) = (cross("s1", half, arms, angle), s2.unwrap());
-        let mut any = false;
-        for rule in Rule::ALL {
-            let result = run(rule, &s1, &s2);
-            prop_assert!(result.is_ok(), "{:?}", result.err());
-            any |= result.unwrap().is_some();
-        }
-        prop_assert!(any, "no rule found a scheme");
+        every_rule_tiles(half, arms, angle, &h2)?;
     }
 }
 
