@@ -16,6 +16,7 @@ pub mod error;
 pub mod generate;
 pub mod load;
 pub mod mesh;
+pub mod midsurface;
 pub mod model;
 pub mod output;
 pub mod rigid;
@@ -28,6 +29,7 @@ pub use enhance::{BuiltDesign, Design, DesignParams, EnhanceOptions, Enhanced, I
 pub use error::{FemError, MeshError, ParseError, ShellError};
 pub use load::{Load, LoadCase, Region, Support, Surface};
 pub use mesh::{QualityReport, TetMesh};
+pub use midsurface::{MidSurface, MidSurfaceError};
 pub use model::{Discretization, Elastic, ElementOrder, NodalBc};
 pub use shell::{ShellOptions, ShellSolid, SurfaceMesh, extrude_shell};
 pub use solve::{Solution, SolveStats, solve};

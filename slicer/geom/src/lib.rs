@@ -12,6 +12,7 @@ pub mod canvas;
 mod clip;
 mod fit;
 mod hull;
+pub mod periodic;
 mod polygon;
 pub mod raster;
 mod region;
@@ -23,6 +24,7 @@ pub use arc::{polyline_length, resample_polyline};
 pub use bbox::BoundingBox;
 pub use fit::similarity_fit;
 pub use glam::{DAffine2, DVec2};
+pub use periodic::PeriodicPattern;
 pub use polygon::{Polygon, PolygonError};
 pub use region::{Join, PolygonWithHoles, Region};
 

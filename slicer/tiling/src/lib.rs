@@ -24,4 +24,4 @@ pub use rules::{Layout, Rule, TileKind};
 pub use search::{Candidate, SearchError, SearchOptions, Suggestion, suggest, tile};
 pub mod output;
 
-pub use output::{Fidelity, Tiling};
+pub use output::{Fidelity, Tiling, TilingFileError};

@@ -4,7 +4,8 @@ use std::path::Path;
 use dualtile_geom::raster::{Raster, RasterError, Rgba};
 use dualtile_geom::svg::{Style, SvgDocument};
 use dualtile_geom::{BoundingBox, Point, Polygon};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
 
 use crate::rules::{Rule, TileKind};
 use crate::search::Candidate;
@@ -19,14 +20,25 @@ pub const VERTEX_RGBA: Rgba = [0xd6, 0x27, 0x28, 0xff];
 pub const PNG_PX_PER_MM: f64 = 4.0;
 
 /// Eq. 3 fidelity of each tile to its source shape.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Fidelity {
     pub solid: f64,
     pub hollow: f64,
 }
 
+/// Why a tiling.json could not be used.
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+pub enum TilingFileError {
+    #[error("cannot read {path}: {message}")]
+    Io { path: String, message: String },
+    #[error("not a tiling.json: {0}")]
+    Json(String),
+    #[error("tiling.json: {field}: {message}")]
+    Field { field: String, message: String },
+}
+
 /// One tile of the period.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Tile {
     pub kind: TileKind,
     pub points: Vec<[f64; 2]>,
@@ -34,7 +46,7 @@ pub struct Tile {
 
 /// The tiling as written to tiling.json: `tiles` are one period, already
 /// placed; the whole tiling is `tiles` translated by i·a + j·b.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Tiling {
     pub rule: Rule,
     pub lattice: [[f64; 2]; 2],
@@ -93,17 +105,60 @@ impl Tiling {
         serde_json::to_string_pretty(self).expect("a tiling always serialises") + "\n"
     }
 
-    fn lattice(&self) -> [Point; 2] {
+    /// Reads a tiling.json written by [`Tiling::to_json`], checking what downstream stages rely on.
+    pub fn from_json(text: &str) -> Result<Self, TilingFileError> {
+        let tiling: Self = serde_json::from_str(text).map_err(|e| TilingFileError::Json(e.to_string()))?;
+        tiling.validate()?;
+        Ok(tiling)
+    }
+
+    /// [`Tiling::from_json`] on a file.
+    pub fn read(path: &Path) -> Result<Self, TilingFileError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| TilingFileError::Io { path: path.display().to_string(), message: e.to_string() })?;
+        Self::from_json(&text)
+    }
+
+    fn validate(&self) -> Result<(), TilingFileError> {
+        let bad = |field: String, message: &str| Err(TilingFileError::Field { field, message: message.to_owned() });
+        let [a, b] = self.lattice();
+        if !(a.is_finite() && b.is_finite()) {
+            return bad("lattice".into(), "coordinates must be finite");
+        }
+        if a.perp_dot(b).abs() <= 1e-9 * a.length().max(1.0) * b.length().max(1.0) {
+            return bad("lattice".into(), "the two lattice vectors are parallel or zero; a tiling needs a 2D lattice");
+        }
+        for kind in [TileKind::Solid, TileKind::Hollow] {
+            if !self.tiles.iter().any(|t| t.kind == kind) {
+                return bad("tiles".into(), &format!("no {kind:?} tile in the period").to_lowercase());
+            }
+        }
+        for (i, tile) in self.tiles.iter().enumerate() {
+            if tile.points.len() < 3 {
+                return bad(format!("tiles[{i}].points"), "a tile needs at least 3 points");
+            }
+            if let Some(k) = tile.points.iter().position(|p| !(p[0].is_finite() && p[1].is_finite())) {
+                return bad(format!("tiles[{i}].points[{k}]"), "coordinates must be finite");
+            }
+            if self.tile_polygon(tile).area() <= 0.0 {
+                return bad(format!("tiles[{i}].points"), "the tile has zero area");
+            }
+        }
+        Ok(())
+    }
+
+    /// The lattice vectors (mm).
+    pub fn lattice(&self) -> [Point; 2] {
         self.lattice.map(|[x, y]| Point::new(x, y))
     }
 
-    fn period_polygons(&self) -> Vec<(TileKind, Polygon)> {
-        self.tiles
-            .iter()
-            .map(|t| {
-                (t.kind, Polygon::from_points_unchecked(t.points.iter().map(|&[x, y]| Point::new(x, y)).collect()))
-            })
-            .collect()
+    fn tile_polygon(&self, tile: &Tile) -> Polygon {
+        Polygon::from_points_unchecked(tile.points.iter().map(|&[x, y]| Point::new(x, y)).collect())
+    }
+
+    /// One period's tiles as polygons, in file order.
+    pub fn period_polygons(&self) -> Vec<(TileKind, Polygon)> {
+        self.tiles.iter().map(|t| (t.kind, self.tile_polygon(t))).collect()
     }
 
     /// The tiles of the periods at (i, j) for i, j in `range`.

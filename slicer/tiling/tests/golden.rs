@@ -34,6 +34,11 @@ fn run(pair: (&str, &str, &str, f64, f64)) {
     }
     assert_eq!(json["rule"], rule);
     assert!(json["tiles"].as_array().unwrap().iter().any(|t| t["kind"] == "hollow"));
+    // Downstream stages read the file back: it must round-trip to the same tiling.
+    let back = Tiling::read(&dir.path().join("tiling.json")).unwrap();
+    assert_eq!(back.rule, tiling.rule);
+    assert_eq!(back.tiles.len(), tiling.tiles.len());
+    assert_eq!(back.period_polygons().len(), tiling.period_polygons().len());
     let svg = std::fs::read_to_string(dir.path().join("tiling.svg")).unwrap();
     assert!(svg.starts_with("<?xml") && svg.matches("<path").count() > 8);
     let png = tiny_skia::Pixmap::decode_png(&std::fs::read(dir.path().join("tiling.png")).unwrap()).unwrap();

@@ -212,3 +212,31 @@ mod never_panics {
         }
     }
 }
+
+#[test]
+fn a_broken_tiling_json_names_the_bad_field() {
+    use dualtile_tiling::Tiling;
+    let good = r#"{"rule":"translation","lattice":[[10,0],[0,10]],
+        "tiles":[{"kind":"solid","points":[[0,0],[5,0],[5,5]]},{"kind":"hollow","points":[[5,5],[10,5],[10,10]]}],
+        "tiling_vertices":[[0,0]],"energy":0.1,"fidelity":{"solid":0.1,"hollow":0.2},"primary":"a","secondary":"b",
+        "secondary_mirrored":false,"lambda":0.5,"quad":[[0,0],[1,0],[1,1],[0,1]],"match_cost":0.1,
+        "tar":{"solid":0.1,"hollow":0.1},"arc_weights":[1,1,1,1]}"#;
+    assert!(Tiling::from_json(good).is_ok());
+    let cases = [
+        (good.replace("[[10,0],[0,10]]", "[[10,0],[20,0]]"), "lattice"),
+        (
+            good.replace(
+                r#"{"kind":"hollow","points":[[5,5],[10,5],[10,10]]}"#,
+                r#"{"kind":"hollow","points":[[5,5],[10,5]]}"#,
+            ),
+            "tiles[1].points",
+        ),
+        (good.replace(r#""kind":"hollow""#, r#""kind":"solid""#), "no hollow tile"),
+        (good.replace("[[5,5],[10,5],[10,10]]", "[[5,5],[10,5],[15,5]]"), "zero area"),
+        ("{}".to_owned(), "not a tiling.json"),
+    ];
+    for (text, expect) in cases {
+        let err = Tiling::from_json(&text).unwrap_err().to_string();
+        assert!(err.contains(expect), "{expect}: {err}");
+    }
+}
