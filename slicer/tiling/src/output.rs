@@ -44,6 +44,12 @@ pub struct Tile {
     pub points: Vec<[f64; 2]>,
 }
 
+impl Tile {
+    pub fn polygon(&self) -> Polygon {
+        Polygon::from_points_unchecked(self.points.iter().map(|&[x, y]| Point::new(x, y)).collect())
+    }
+}
+
 /// The tiling as written to tiling.json: `tiles` are one period, already
 /// placed; the whole tiling is `tiles` translated by i·a + j·b.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -140,7 +146,7 @@ impl Tiling {
             if let Some(k) = tile.points.iter().position(|p| !(p[0].is_finite() && p[1].is_finite())) {
                 return bad(format!("tiles[{i}].points[{k}]"), "coordinates must be finite");
             }
-            if self.tile_polygon(tile).area() <= 0.0 {
+            if tile.polygon().area() <= 0.0 {
                 return bad(format!("tiles[{i}].points"), "the tile has zero area");
             }
         }
@@ -152,13 +158,9 @@ impl Tiling {
         self.lattice.map(|[x, y]| Point::new(x, y))
     }
 
-    fn tile_polygon(&self, tile: &Tile) -> Polygon {
-        Polygon::from_points_unchecked(tile.points.iter().map(|&[x, y]| Point::new(x, y)).collect())
-    }
-
     /// One period's tiles as polygons, in file order.
     pub fn period_polygons(&self) -> Vec<(TileKind, Polygon)> {
-        self.tiles.iter().map(|t| (t.kind, self.tile_polygon(t))).collect()
+        self.tiles.iter().map(|t| (t.kind, t.polygon())).collect()
     }
 
     /// The tiles of the periods at (i, j) for i, j in `range`.
