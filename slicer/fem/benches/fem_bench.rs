@@ -10,20 +10,30 @@ use dualtile_fem::{Elastic, ElementOrder, FemOptions, LoadCase, ShellOptions, Te
 
 type Maker = Box<dyn Fn() -> (TetMesh, LoadCase)>;
 
-fn shell(nx: usize, nt: usize) -> TetMesh {
+/// A half-cylinder shell (r 30 mm, 120 mm long, wall 1.2 mm) of about `tets` tetrahedra in `layers` layers, two
+/// grid cells along x for one around.
+fn shell(tets: usize, layers: usize) -> TetMesh {
+    let nt = ((tets as f64 / (12 * layers) as f64).sqrt().round() as usize).max(1);
+    let nx = ((tets as f64 / (6 * layers * nt) as f64).round() as usize).max(1);
     let s = half_cylinder(30.0, 120.0, nx, nt);
-    extrude_shell(&s, &vec![1.2; s.positions.len()], &ShellOptions::default()).unwrap().mesh
+    extrude_shell(&s, &vec![1.2; s.positions.len()], &ShellOptions::with_layers(layers)).unwrap().mesh
 }
 
 fn main() {
     let filter: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with('-')).collect();
     let cases: Vec<(&str, ElementOrder, Maker)> = vec![
-        ("shell-10k", ElementOrder::Quadratic, Box::new(|| (shell(41, 20), shell_case()))),
-        ("shell-50k", ElementOrder::Quadratic, Box::new(|| (shell(91, 46), shell_case()))),
-        ("shell-200k", ElementOrder::Quadratic, Box::new(|| (shell(183, 91), shell_case()))),
-        ("shell-10k", ElementOrder::Linear, Box::new(|| (shell(41, 20), shell_case()))),
-        ("shell-50k", ElementOrder::Linear, Box::new(|| (shell(91, 46), shell_case()))),
-        ("shell-200k", ElementOrder::Linear, Box::new(|| (shell(183, 91), shell_case()))),
+        // The pipeline's default: quadratic, one layer through the wall.
+        ("shell-10k", ElementOrder::Quadratic, Box::new(|| (shell(10_000, 1), shell_case()))),
+        ("shell-50k", ElementOrder::Quadratic, Box::new(|| (shell(50_000, 1), shell_case()))),
+        ("shell-200k", ElementOrder::Quadratic, Box::new(|| (shell(200_000, 1), shell_case()))),
+        // The previous default, two quadratic layers: the same tetrahedron count costs twice the flops ...
+        ("shell-50k-2l", ElementOrder::Quadratic, Box::new(|| (shell(50_000, 2), shell_case()))),
+        // ... and this is its mid-surface with one layer: the same shell, half the tetrahedra.
+        ("shell-25k", ElementOrder::Quadratic, Box::new(|| (shell(25_000, 1), shell_case()))),
+        // Linear elements need two layers and still lock in bending (see vM_MPa against the quadratic rows).
+        ("shell-10k-2l", ElementOrder::Linear, Box::new(|| (shell(10_000, 2), shell_case()))),
+        ("shell-50k-2l", ElementOrder::Linear, Box::new(|| (shell(50_000, 2), shell_case()))),
+        ("shell-200k-2l", ElementOrder::Linear, Box::new(|| (shell(200_000, 2), shell_case()))),
         (
             "solid-10k",
             ElementOrder::Linear,
@@ -46,7 +56,7 @@ fn main() {
         ),
     ];
     println!(
-        "{:<11} {:<9} {:>7} {:>7} {:>8} {:>9} {:>10} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9}",
+        "{:<13} {:<9} {:>7} {:>7} {:>8} {:>9} {:>10} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9} {:>7}",
         "case",
         "order",
         "tets",
@@ -59,7 +69,8 @@ fn main() {
         "symb_s",
         "num_s",
         "total_s",
-        "vM_MPa"
+        "vM_MPa",
+        "GFlop"
     );
     for (name, order, make) in &cases {
         let label = format!("{name}-{order:?}").to_lowercase();
@@ -74,7 +85,7 @@ fn main() {
         let a = analyse(&mesh, &case, &Elastic::pla(), &o).expect("bench case solves");
         let s = a.report.stats;
         println!(
-            "{:<11} {:<9} {:>7} {:>7} {:>8} {:>9} {:>10} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>9.3}",
+            "{:<13} {:<9} {:>7} {:>7} {:>8} {:>9} {:>10} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>9.3} {:>7.2}",
             name,
             format!("{order:?}").to_lowercase(),
             s.elements,
@@ -87,7 +98,8 @@ fn main() {
             s.symbolic_s,
             s.numeric_s,
             s.total_s,
-            a.report.max_von_mises_mpa
+            a.report.max_von_mises_mpa,
+            s.factor_flops * 1e-9
         );
     }
 }

@@ -168,7 +168,7 @@ impl Default for NeckedStrip {
             thickness: 1.2,
             nx: 40,
             ny: 8,
-            layers: 2,
+            layers: 1,
         }
     }
 }

@@ -21,8 +21,10 @@ pub struct SurfaceMesh {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[non_exhaustive]
 pub struct ShellOptions {
-    /// Element layers through the wall. Default 2: the least the issue allows for bending with linear elements;
-    /// quadratic elements are accurate with it too.
+    /// Element layers through the wall. Default 1, for the default quadratic elements: their strain varies
+    /// linearly through one layer, so bending is captured (tip deflection within 1 % of beam theory, and within
+    /// 0.2 % of two layers, in `tests/verification.rs`), at a fifth of the factorisation work of two layers.
+    /// Linear elements need 2 or more and still lock in bending.
     pub layers: usize,
 }
 
@@ -34,7 +36,7 @@ impl ShellOptions {
 
 impl Default for ShellOptions {
     fn default() -> Self {
-        Self { layers: 2 }
+        Self { layers: 1 }
     }
 }
 

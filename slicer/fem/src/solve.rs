@@ -3,7 +3,9 @@
 use std::time::Instant;
 
 use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::sparse::linalg::cholesky::{SymmetricOrdering, factorize_symbolic_cholesky};
+use faer::sparse::linalg::cholesky::{
+    SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering, factorize_symbolic_cholesky,
+};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use faer::{Conj, Mat, Side};
 use rayon::prelude::*;
@@ -26,6 +28,9 @@ pub struct SolveStats {
     pub nnz: usize,
     /// Stored entries of the Cholesky factor (fill-in included).
     pub factor_nnz: usize,
+    /// Multiply-adds of the numeric factorisation, Σ over the factor's columns of (entries in the column)².
+    #[serde(default)]
+    pub factor_flops: f64,
     pub assembly_s: f64,
     pub symbolic_s: f64,
     pub numeric_s: f64,
@@ -157,27 +162,61 @@ impl Pattern {
         }
         Self { col_ptr, row_idx, up_ptr, up_node, up_off }
     }
+}
 
-    /// Slot of K[(row node, row comp), (col node, col comp)], for row node >= col node.
-    fn slot(&self, dofs: &DofMap, row: usize, rc: usize, col: usize, cc: usize) -> Option<usize> {
-        if !dofs.free[row][rc] || !dofs.free[col][cc] {
-            return None;
+impl Pattern {
+    /// Index of the first stored entry of node `n`'s columns (the end of the matrix for `n` = node count).
+    fn node_start(&self, dofs: &DofMap, n: usize) -> usize {
+        let col = if n < dofs.first.len() { dofs.first[n] as usize } else { dofs.count };
+        self.col_ptr[col] as usize
+    }
+
+    /// Adds the 3×3 block of node pair (`row` >= `col`) to the stored lower triangle: one neighbour search per
+    /// block rather than per entry.
+    /// `values` holds the stored entries from index `base` on.
+    fn add_block(
+        &self,
+        dofs: &DofMap,
+        row: usize,
+        col: usize,
+        k: impl Fn(usize, usize) -> f64,
+        values: &mut [f64],
+        base: usize,
+    ) {
+        let offset = if row == col {
+            None
+        } else {
+            let ups = &self.up_node[self.up_ptr[col]..self.up_ptr[col + 1]];
+            let Ok(i) = ups.binary_search(&(row as u32)) else {
+                return; // the row node carries no unknowns
+            };
+            Some(self.up_off[self.up_ptr[col] + i] as usize)
+        };
+        let own = dofs.nfree(col);
+        for cc in 0..3 {
+            if !dofs.free[col][cc] {
+                continue;
+            }
+            let rcol = dofs.rank(col, cc);
+            let start = self.col_ptr[dofs.first[col] as usize + rcol] as usize;
+            for rc in 0..3 {
+                if !dofs.free[row][rc] {
+                    continue;
+                }
+                let rrow = dofs.rank(row, rc);
+                let slot = match offset {
+                    None if rrow >= rcol => start + rrow - rcol,
+                    None => continue,
+                    Some(off) => start + own - rcol + off + rrow,
+                };
+                values[slot - base] += k(rc, cc);
+            }
         }
-        let rcol = dofs.rank(col, cc);
-        let start = self.col_ptr[dofs.first[col] as usize + rcol] as usize;
-        if row == col {
-            let rrow = dofs.rank(row, rc);
-            return (rrow >= rcol).then(|| start + rrow - rcol);
-        }
-        let ups = &self.up_node[self.up_ptr[col]..self.up_ptr[col + 1]];
-        let k = ups.binary_search(&(row as u32)).ok()?;
-        let own = dofs.nfree(col) - rcol;
-        Some(start + own + self.up_off[self.up_ptr[col] + k] as usize + dofs.rank(row, rc))
     }
 }
 
-/// Elements per batch whose stiffness is computed in parallel before a serial scatter: large enough to keep both
-/// cores busy, small enough that the batch (900 values per quadratic element) stays in a few MB.
+/// Elements per batch whose stiffness is computed in parallel before the scatter: large enough to keep both cores
+/// busy, small enough that the batch (900 values per quadratic element) stays in a few MB.
 const BATCH: usize = 2048;
 
 /// Solves the linear-elastic problem.
@@ -206,6 +245,30 @@ pub fn solve(disc: &Discretization, material: &Elastic, bc: &NodalBc) -> Result<
     let npe = disc.nodes_per_element();
     let dim = 3 * npe;
     let mut values = vec![0.0f64; pattern.row_idx.len()];
+    // The scatter runs in parallel too: each part owns the columns of a run of consecutive nodes (a contiguous
+    // slice of the stored values, about equal in size), and adds only the blocks that land in its columns.
+    let parts = rayon::current_num_threads().clamp(1, 16);
+    let mut bounds = vec![0usize];
+    for p in 1..parts {
+        let target = values.len() * p / parts;
+        // node_start is non-decreasing in n: bisect for the first node starting at or after the target.
+        let (mut lo, mut hi) = (0, nn);
+        while lo < hi {
+            let mid = usize::midpoint(lo, hi);
+            if pattern.node_start(&dofs, mid) < target { lo = mid + 1 } else { hi = mid }
+        }
+        bounds.push(lo.max(*bounds.last().unwrap_or(&0)));
+    }
+    bounds.push(nn);
+    let mut owned: Vec<(usize, usize, &mut [f64])> = Vec::with_capacity(parts);
+    let mut rest: &mut [f64] = &mut values;
+    for w in bounds.windows(2) {
+        let (lo, hi) = (w[0], w[1]);
+        let len = pattern.node_start(&dofs, hi) - pattern.node_start(&dofs, lo);
+        let (mine, tail) = std::mem::take(&mut rest).split_at_mut(len);
+        owned.push((lo, hi, mine));
+        rest = tail;
+    }
     let mut local = vec![0.0f64; BATCH * dim * dim];
     for start in (0..disc.elements()).step_by(BATCH) {
         let end = (start + BATCH).min(disc.elements());
@@ -216,27 +279,28 @@ pub fn solve(disc: &Discretization, material: &Elastic, bc: &NodalBc) -> Result<
                 k.fill(0.0);
             }
         });
-        for e in start..end {
-            let k = &local[(e - start) * dim * dim..(e - start + 1) * dim * dim];
-            let conn = disc.element(e);
-            for b in 0..npe {
-                let nb = conn[b] as usize;
-                for a in 0..npe {
-                    let na = conn[a] as usize;
-                    if na < nb {
+        let local = &local;
+        owned.par_iter_mut().for_each(|(lo, hi, vals)| {
+            let base = pattern.node_start(&dofs, *lo);
+            for e in start..end {
+                let k = &local[(e - start) * dim * dim..(e - start + 1) * dim * dim];
+                let conn = disc.element(e);
+                for b in 0..npe {
+                    let nb = conn[b] as usize;
+                    if nb < *lo || nb >= *hi {
                         continue;
                     }
-                    for cb in 0..3 {
-                        for ca in 0..3 {
-                            if let Some(s) = pattern.slot(&dofs, na, ca, nb, cb) {
-                                values[s] += k[(3 * a + ca) * dim + 3 * b + cb];
-                            }
+                    for a in 0..npe {
+                        let na = conn[a] as usize;
+                        if na >= nb {
+                            pattern.add_block(&dofs, na, nb, |ca, cb| k[(3 * a + ca) * dim + 3 * b + cb], vals, base);
                         }
                     }
                 }
             }
-        }
+        });
     }
+    drop(owned);
     let assembly_s = t0.elapsed().as_secs_f64();
 
     let n = dofs.count;
@@ -249,8 +313,9 @@ pub fn solve(disc: &Discretization, material: &Elastic, bc: &NodalBc) -> Result<
         }
     }
     let t1 = Instant::now();
-    // faer's low-level API, so the factor's size (fill-in) can be reported. AMD on the scalar matrix: a geometric
-    // nested dissection tried here gave twice the fill on shells (bench, 2026-12), so it was dropped.
+    // faer's low-level API, so the factor's size (fill-in) can be reported. AMD on the scalar matrix: orderings of
+    // our own on the node graph were measured against it on the bench's shells (README, FEM section) and lost or
+    // tied, so the maintained one stays.
     let solver_err = |what: &str, e: &dyn std::fmt::Debug| FemError::Solver { detail: format!("{what}: {e:?}") };
     let symbolic_matrix =
         SymbolicSparseColMat::<u32>::new_checked(n, n, pattern.col_ptr.clone(), None, pattern.row_idx.clone());
@@ -258,6 +323,7 @@ pub fn solve(disc: &Discretization, material: &Elastic, bc: &NodalBc) -> Result<
     let symbolic =
         factorize_symbolic_cholesky(symbolic_matrix.as_ref(), Side::Lower, SymmetricOrdering::Amd, Default::default())
             .map_err(|e| solver_err("symbolic factorisation", &e))?;
+    let factor_flops = factor_flops(&symbolic);
     let symbolic_s = t1.elapsed().as_secs_f64();
     let t2 = Instant::now();
     let par = faer::get_global_parallelism();
@@ -307,6 +373,7 @@ pub fn solve(disc: &Discretization, material: &Elastic, bc: &NodalBc) -> Result<
             dofs: n,
             nnz: values.len(),
             factor_nnz: symbolic.len_val(),
+            factor_flops,
             assembly_s,
             symbolic_s,
             numeric_s,
@@ -315,6 +382,25 @@ pub fn solve(disc: &Discretization, material: &Elastic, bc: &NodalBc) -> Result<
             relative_residual,
         },
     })
+}
+
+/// Σ (column count)² over the factor: the multiply-adds of a left-looking or multifrontal factorisation.
+fn factor_flops(symbolic: &SymbolicCholesky<u32>) -> f64 {
+    match symbolic.raw() {
+        SymbolicCholeskyRaw::Supernodal(s) => {
+            let (begin, end, rows) = (s.supernode_begin(), s.supernode_end(), s.col_ptr_for_row_idx());
+            (0..s.n_supernodes())
+                .map(|k| {
+                    let below = (rows[k + 1] - rows[k]) as f64;
+                    (0..end[k] - begin[k]).map(|j| (f64::from(j) + 1.0 + below).powi(2)).sum::<f64>()
+                })
+                .sum()
+        }
+        SymbolicCholeskyRaw::Simplicial(s) => {
+            let ptr = s.col_ptr();
+            (0..s.ncols()).map(|j| f64::from(ptr[j + 1] - ptr[j]).powi(2)).sum()
+        }
+    }
 }
 
 /// ‖K u − f‖ / ‖f‖ with K stored as its lower triangle.

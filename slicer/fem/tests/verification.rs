@@ -112,6 +112,47 @@ fn cantilever_converges_under_refinement() {
     }
 }
 
+/// The shell route the pipeline takes: a strip's mid-surface extruded with ONE quadratic element through the wall
+/// (the shell default) bends as Euler–Bernoulli says: tip deflection within 5 %, surface bending stress within 10 %
+/// away from the clamp; and a second layer changes the answer by under 2 %, so one is enough.
+#[test]
+fn shell_strip_with_one_quadratic_layer_bends_like_a_beam() {
+    use dualtile_fem::generate::grid_surface;
+    let beam = Beam { l: 100.0, b: 4.0, h: 2.0, p: 0.5 };
+    let m = Elastic::pla();
+    let surface = grid_surface(50, 2, beam.l, beam.b, |p| p);
+    let thickness = vec![beam.h; surface.positions.len()];
+    let exact = beam.tip_deflection(m.youngs_modulus_mpa);
+    let case = LoadCase::parse(&["x<=0"], &[format!("force=0,0,-{}@x>={}", beam.p, beam.l).as_str()]).unwrap();
+    let mut tips = Vec::new();
+    for layers in [1, 2] {
+        let mesh = extrude_shell(&surface, &thickness, &ShellOptions::with_layers(layers)).unwrap().mesh;
+        // The load acts on the end face, which is not on the outer sheet: spread it over every boundary face there.
+        let mut case = case.clone();
+        if let dualtile_fem::Load::Force { surface, .. } = &mut case.loads[0] {
+            *surface = dualtile_fem::Surface::All;
+        }
+        let a = analyse(&mesh, &case, &m, &opts(ElementOrder::Quadratic)).unwrap();
+        let got = tip(&a, beam.l);
+        eprintln!("shell strip, {layers} quadratic layer(s): tip/exact {:.4}, {} dofs", got / exact, a.report.dofs);
+        assert!((got / exact - 1.0).abs() < 0.05, "{layers} layers: tip {got} vs PL³/3EI {exact}");
+        if layers == 1 {
+            let mut checked = 0;
+            for (p, vm) in a.disc.nodes.iter().zip(&a.solution.nodal_von_mises) {
+                let on_face = (p[2].abs() - 0.5 * beam.h).abs() < 1e-9;
+                if on_face && p[0] >= 0.25 * beam.l && p[0] <= 0.6 * beam.l {
+                    let exact = beam.bending_stress(p[0]);
+                    assert!((vm / exact - 1.0).abs() < 0.10, "x={} vm {vm} vs 6P(L-x)/bh² {exact}", p[0]);
+                    checked += 1;
+                }
+            }
+            assert!(checked >= 20, "only {checked} surface nodes checked");
+        }
+        tips.push(got);
+    }
+    assert!((tips[0] / tips[1] - 1.0).abs() < 0.02, "one vs two layers: {tips:?}");
+}
+
 #[test]
 fn plate_in_uniaxial_tension_has_uniform_stress() {
     let (l, w, t, f) = (20.0, 10.0, 2.0, 1000.0);
@@ -379,6 +420,28 @@ mod invariance {
                 let (u, v) = (base.displacement[i], turned.displacement[j]);
                 let (nu, nv) = (u.iter().map(|c| c * c).sum::<f64>().sqrt(), v.iter().map(|c| c * c).sum::<f64>().sqrt());
                 prop_assert!((nu - nv).abs() < 1e-6 * (nu + 1e-9));
+            }
+        }
+    }
+}
+
+/// The parallel scatter gives each thread the columns of a run of nodes; the assembled system, and so the answer,
+/// must not depend on how many threads split it.
+#[test]
+fn assembly_does_not_depend_on_the_thread_count() {
+    let beam = Beam::standard();
+    let mesh = beam.mesh([10, 2, 2]);
+    let m = Elastic::pla();
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| analyse(&mesh, &beam.case(), &m, &opts(ElementOrder::Quadratic)).unwrap())
+    };
+    let one = run(1);
+    for threads in [2, 3, 5] {
+        let many = run(threads);
+        for (a, b) in one.solution.displacement.iter().zip(&many.solution.displacement) {
+            for c in 0..3 {
+                assert!((a[c] - b[c]).abs() <= 1e-9 * one.report.max_displacement_mm, "{threads} threads: {a:?} {b:?}");
             }
         }
     }
