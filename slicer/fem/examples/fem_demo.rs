@@ -20,6 +20,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         load_case: case,
         iterations: vec![Iteration::from_analysis(0, Phase::Initial, 0, &a)],
         stop: None,
+        notes: Vec::new(),
     };
     write_all(&out.join("cantilever"), &a, &json)?;
     println!("cantilever: max von Mises {:.2} MPa, {} dofs", a.report.max_von_mises_mpa, a.report.dofs);
@@ -33,6 +34,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         load_case: case,
         iterations: e.iterations.clone(),
         stop: Some(e.stop.to_string()),
+        notes: e.notes.clone(),
     };
     write_all(&out.join("strip"), &e.analysis, &json)?;
     for it in &e.iterations {

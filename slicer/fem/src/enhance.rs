@@ -37,6 +37,12 @@ pub trait Design {
     /// Mid-surface vertex positions, one per `thickness_mm` entry.
     fn vertex_positions(&self) -> Vec<[f64; 3]>;
     fn build(&self, params: &DesignParams) -> Result<BuiltDesign, String>;
+    /// Why this design cannot widen its connectors, if it cannot (a bare mid-surface has lost the 2D pattern the
+    /// connectors were cut from); the loop then goes straight to thickening and says so in [`Enhanced::notes`].
+    /// Default `None`: [`Design::build`] honours `connector_width_mm`.
+    fn connector_widening_unavailable(&self) -> Option<String> {
+        None
+    }
 }
 
 /// Options of [`enhance`].
@@ -132,7 +138,9 @@ impl std::fmt::Display for Stop {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(match self {
             Self::BelowLimit => "below the stress limit",
-            Self::BoundReached => "stress still above the limit: connector widths and wall thickness at their bounds",
+            Self::BoundReached => {
+                "stress still above the limit: every weak connector and wall vertex at its bound (or not adjustable)"
+            }
             Self::IterationLimit => "stress still above the limit: iteration limit reached",
         })
     }
@@ -157,6 +165,8 @@ pub struct Enhanced {
     pub analysis: Analysis,
     pub iterations: Vec<Iteration>,
     pub stop: Stop,
+    /// What the loop could not do and why (e.g. connector widening unavailable for this design).
+    pub notes: Vec<String>,
 }
 
 pub fn enhance(
@@ -185,6 +195,12 @@ pub fn enhance(
     let mut phase = Phase::Initial;
     let mut changed = 0;
     let mut max_width = None;
+    let no_widening = design.connector_widening_unavailable();
+    let notes: Vec<String> = no_widening
+        .iter()
+        .filter(|_| !connectors.is_empty())
+        .map(|why| format!("connector widening skipped: {why}; only the wall was thickened"))
+        .collect();
     loop {
         let index = iterations.len();
         let built = design.build(&params).map_err(|detail| EnhanceError::Build { iteration: index, detail })?;
@@ -200,7 +216,7 @@ pub fn enhance(
             None
         };
         if let Some(stop) = stop {
-            return Ok(Enhanced { params, built, analysis, iterations, stop });
+            return Ok(Enhanced { params, built, analysis, iterations, stop, notes });
         }
         // Corners of every element with a node over the limit (a midside node may carry the maximum).
         let vm = &analysis.solution.nodal_von_mises;
@@ -218,7 +234,7 @@ pub fn enhance(
         let reach = options.connector_reach_widths * bound;
         let step = bound / options.connector_steps.max(1) as f64;
         changed = 0;
-        for (c, pos) in connectors.iter().enumerate() {
+        for (c, pos) in connectors.iter().enumerate().filter(|_| no_widening.is_none()) {
             let w = params.connector_width_mm[c];
             if w >= bound || !hot.iter().any(|&n| norm(sub(built.mesh.nodes[n], *pos)) <= reach) {
                 continue;
@@ -249,7 +265,7 @@ pub fn enhance(
             }
         }
         if changed == 0 {
-            return Ok(Enhanced { params, built, analysis, iterations, stop: Stop::BoundReached });
+            return Ok(Enhanced { params, built, analysis, iterations, stop: Stop::BoundReached, notes });
         }
         phase = Phase::Thickness;
     }

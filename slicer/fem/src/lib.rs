@@ -22,6 +22,7 @@ pub mod output;
 pub mod rigid;
 pub mod shell;
 pub mod solve;
+pub mod stage;
 pub mod tolerance;
 
 pub use analysis::{Analysis, FemOptions, StressReport, analyse};
@@ -33,3 +34,4 @@ pub use midsurface::{MidSurface, MidSurfaceError};
 pub use model::{Discretization, Elastic, ElementOrder, NodalBc};
 pub use shell::{ShellOptions, ShellSolid, SurfaceMesh, extrude_shell};
 pub use solve::{Solution, SolveStats, solve};
+pub use stage::{MidSurfaceDesign, StageError, StageOptions, StageOutcome};

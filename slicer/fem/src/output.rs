@@ -24,6 +24,9 @@ pub struct FemJson {
     /// Why the enhancement loop stopped (absent for a plain check).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stop: Option<String>,
+    /// What the loop could not do and why (e.g. connectors a bare mid-surface cannot re-cut).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
 }
 
 pub fn write_json(path: &Path, json: &FemJson) -> io::Result<()> {

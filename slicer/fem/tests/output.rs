@@ -63,6 +63,7 @@ fn json_and_png_are_written_and_readable() {
         load_case: case,
         iterations: vec![Iteration::from_analysis(0, Phase::Initial, 0, &a)],
         stop: None,
+        notes: Vec::new(),
     };
     write_all(dir.path(), &a, &json).unwrap();
     let text = std::fs::read_to_string(dir.path().join("fem.json")).unwrap();
