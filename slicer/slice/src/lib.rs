@@ -21,6 +21,7 @@ pub mod regions;
 pub mod section;
 pub mod support;
 pub mod toolpath;
+pub mod travel;
 
 use dualtile_mesh::Mesh;
 use dualtile_profiles::{FdmPrinter, Filament, InfillPattern};
@@ -56,6 +57,15 @@ pub struct SliceOptions {
     pub close_gaps_mm: f64,
     /// Vertices closer than this are merged before slicing. Default 1 µm.
     pub weld_tolerance_mm: f64,
+    /// Route travels inside the island instead of over holes and edges
+    /// (PrusaSlicer's "avoid crossing perimeters"; see [`travel`]). Default on.
+    pub avoid_crossing_perimeters: bool,
+    /// A routed travel may be at most this many times the straight line;
+    /// longer detours travel straight, retracted and lifted. Default 2: a
+    /// retraction with z-hop costs about as much time as 30 mm of extra travel
+    /// at the profiles' travel speeds, and going round a round hole costs
+    /// π/2 its width, which stays allowed.
+    pub max_detour_ratio: f64,
 }
 
 impl Default for SliceOptions {
@@ -66,6 +76,8 @@ impl Default for SliceOptions {
             infill_pattern: None,
             close_gaps_mm: 0.5,
             weld_tolerance_mm: 1.0e-3,
+            avoid_crossing_perimeters: true,
+            max_detour_ratio: 2.0,
         }
     }
 }
@@ -149,6 +161,15 @@ pub fn slice(
     let non_negative = |v: f64| v >= 0.0;
     if !non_negative(options.close_gaps_mm) || !non_negative(options.weld_tolerance_mm) {
         return Err(SliceError::Option { field: "close_gaps_mm", message: "tolerances must be ≥ 0".into() });
+    }
+    if options.max_detour_ratio.is_nan() || options.max_detour_ratio < 1.0 {
+        return Err(SliceError::Option {
+            field: "max_detour_ratio",
+            message: format!(
+                "must be ≥ 1 (a route is never shorter than the straight line), got {}",
+                options.max_detour_ratio
+            ),
+        });
     }
     if mesh.triangles.is_empty() {
         return Err(SliceError::EmptyMesh);

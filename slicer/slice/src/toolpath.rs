@@ -5,8 +5,9 @@
 //! nearest-first; in each island the perimeters inside out (the external one
 //! last, for a clean surface), gap fill, then infill. Loops start at their
 //! vertex nearest to the nozzle and open paths are reversed when their far end
-//! is nearer. A travel retracts (and lifts) only when it is long and leaves the
-//! model's outline, where oozing would show.
+//! is nearer. A travel within an island is routed inside it ([`crate::travel`])
+//! when that is not much longer; otherwise a travel retracts (and lifts) when
+//! it is long and leaves the model's outline, where oozing would show.
 use std::collections::HashMap;
 
 use dualtile_geom::simplify::simplify_polyline;
@@ -17,6 +18,7 @@ use crate::infill;
 use crate::perimeters::path_length;
 use crate::plan::{LayerPlan, MovePlan, Role, Step};
 use crate::regions::{Island, LayerRegions};
+use crate::travel::{Boundary, legs_within};
 use crate::{Config, Layer, LayerStack, width_for_spacing};
 
 /// Paths are simplified to this deviation before they become moves: finer
@@ -59,17 +61,37 @@ fn plan_layer(layer: &Layer, classified: &LayerRegions, config: &Config, start: 
         classified.islands.iter().map(|island| island_paths(island, layer.index, config, s, w, h)).collect();
 
     let edges = EdgeIndex::new(&layer.region);
+    // Travel boundaries a quarter spacing inside each island (see `travel`).
+    let boundaries: Vec<Boundary> = if config.options.avoid_crossing_perimeters {
+        classified.islands.iter().map(|island| Boundary::new(&island.outline, s / 4.0)).collect()
+    } else {
+        Vec::new()
+    };
+    let min_travel = config.printer.retraction.min_travel_mm;
     let mut steps = Vec::new();
     let mut at = start;
+    // The island the nozzle is in, when it last printed in one.
+    let mut at_island: Option<usize> = None;
     let mut first_travel = true;
-    let emit = |paths: Vec<Path>, at: &mut Point, steps: &mut Vec<Step>, first_travel: &mut bool| {
+    let mut emit = |paths: Vec<Path>, island: Option<usize>, at: &mut Point, steps: &mut Vec<Step>| {
         for path in order(paths, *at) {
             let from = *at;
             let to = path.points[0];
-            let long = from.distance(to) > config.printer.retraction.min_travel_mm;
-            let retract = *first_travel || (long && edges.crosses(from, to));
-            *first_travel = false;
-            steps.push(Step::Travel { to, retract });
+            let routed = match (island, first_travel) {
+                (Some(i), false) if at_island == Some(i) && !boundaries.is_empty() && !boundaries[i].is_empty() => {
+                    legs_within(&boundaries[i], from, to, config.options.max_detour_ratio)
+                }
+                _ => None,
+            };
+            if let Some(legs) = routed {
+                steps.extend(legs.into_iter().map(|(to, retract)| Step::Travel { to, retract }));
+            } else {
+                let long = from.distance(to) > min_travel;
+                let retract = first_travel || (long && edges.crosses(from, to));
+                steps.push(Step::Travel { to, retract });
+            }
+            first_travel = false;
+            at_island = island;
             let mut points = path.points;
             if path.closed {
                 points.push(points[0]);
@@ -81,21 +103,22 @@ fn plan_layer(layer: &Layer, classified: &LayerRegions, config: &Config, start: 
         }
     };
     for group in groups {
-        emit(group, &mut at, &mut steps, &mut first_travel);
+        emit(group, None, &mut at, &mut steps);
     }
     // Islands nearest-first, each printed whole.
-    let mut pending: Vec<Vec<Path>> = island_groups.into_iter().filter(|g| !g.is_empty()).collect();
+    let mut pending: Vec<(usize, Vec<Path>)> =
+        island_groups.into_iter().enumerate().filter(|(_, g)| !g.is_empty()).collect();
     while !pending.is_empty() {
         let nearest = pending
             .iter()
             .enumerate()
-            .map(|(i, g)| {
+            .map(|(i, (_, g))| {
                 (i, g.iter().flat_map(|p| &p.points).map(|p| p.distance_squared(at)).fold(f64::MAX, f64::min))
             })
             .min_by(|a, b| a.1.total_cmp(&b.1))
             .map_or(0, |(i, _)| i);
-        let group = pending.swap_remove(nearest);
-        emit(group, &mut at, &mut steps, &mut first_travel);
+        let (island, group) = pending.swap_remove(nearest);
+        emit(group, Some(island), &mut at, &mut steps);
     }
     let steps = cool(steps, layer.index, config);
     LayerPlan { index: layer.index, z_mm: layer.z_mm, height_mm: h, steps }
