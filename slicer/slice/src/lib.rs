@@ -13,6 +13,7 @@
 //! lines at that spacing fill an area exactly.
 pub mod infill;
 pub mod layers;
+pub mod outline;
 pub mod perimeters;
 pub mod place;
 pub mod plan;

@@ -7,6 +7,8 @@
 //! 1.2 mm wall prints solid with a 0.4 mm nozzle without double extrusion.
 use dualtile_geom::{Join, Point, Polygon, PolygonWithHoles, Region};
 
+use crate::outline::{lean, offset};
+
 /// One closed perimeter.
 #[derive(Debug, Clone)]
 pub struct Loop {
@@ -39,23 +41,23 @@ const JOIN: Join = Join::Miter { min_angle_rad: 0.3 };
 /// Perimeters of `island`: `count` loops at spacing `s`.
 pub fn perimeters(island: &Region, count: u32, s: f64) -> Perimeters {
     let mut out = Perimeters::default();
-    let mut area = island.clone();
+    let mut area = lean(island);
     let mut gap = Region::empty();
     for depth in 0..count as usize {
         if area.is_empty() {
             break;
         }
-        let centre = area.offset(-s / 2.0, JOIN);
+        let centre = offset(&area, -s / 2.0, JOIN);
         // Where the centre region is thinner than one spacing, a loop round it
         // would lay two lines closer than s: leave such parts to gap fill.
         // `core` is also the next loop's area: shrinking the opened centre
         // again gives back `core` (erosion after opening is the erosion).
-        let core = centre.offset(-s / 2.0, JOIN);
-        let wide = core.offset(s / 2.0, JOIN).intersection(&centre);
+        let core = offset(&centre, -s / 2.0, JOIN);
+        let wide = offset(&core, s / 2.0, JOIN).intersection(&centre);
         for ring in wide.rings() {
             out.loops.push(Loop { ring: ring.clone(), depth });
         }
-        let covered = wide.offset(s / 2.0, JOIN);
+        let covered = offset(&wide, s / 2.0, JOIN);
         gap = gap.union(&area.difference(&covered));
         area = core;
     }
@@ -79,7 +81,7 @@ fn gap_lines(gap: &Region, s: f64) -> Vec<GapLine> {
             continue;
         }
         let single = Region { parts: vec![part.clone()] };
-        let core = single.offset(-0.45 * width, Join::default());
+        let core = offset(&single, -0.45 * width, Join::default());
         let mut paths: Vec<(Vec<Point>, bool)> = Vec::new();
         for piece in &core.parts {
             paths.push(centre_path(piece));

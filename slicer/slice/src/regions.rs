@@ -4,6 +4,7 @@ use dualtile_geom::{Join, Point, Region};
 use rayon::prelude::*;
 
 use crate::infill;
+use crate::outline::offset;
 use crate::perimeters::{Perimeters, perimeters};
 use crate::support::{self, SupportLayer};
 use crate::{Config, LayerStack};
@@ -130,7 +131,7 @@ pub fn bridge_angle(area: &Region, below: &Region, s: f64, max_length: f64) -> O
     }
     // Bridge lines end where the part's bottom meets the layer below; allow
     // only grid-and-simplification slack, or a thin ledge would count as anchored.
-    let anchor = below.offset(ANCHOR_SLACK_MM, Join::default());
+    let anchor = offset(below, ANCHOR_SLACK_MM, Join::default());
     let mut best: Option<(f64, f64)> = None;
     for step in 0..12 {
         let angle = std::f64::consts::PI * step as f64 / 12.0;

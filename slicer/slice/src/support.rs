@@ -4,6 +4,7 @@
 use dualtile_geom::{Join, Point, Polygon, Region};
 use rayon::prelude::*;
 
+use crate::outline::offset;
 use crate::regions::LayerRegions;
 use crate::{Config, LayerStack, SupportMode};
 
@@ -48,15 +49,15 @@ pub fn overhangs(stack: &LayerStack, regions: &[LayerRegions], config: &Config) 
             // What hangs out beyond the reach needs support, and with it the
             // whole band between it and the layer below: the bands of
             // consecutive layers then tile the shadow without stripes.
-            let beyond = layer.region.difference(&below.offset(reach, ARC));
+            let beyond = layer.region.difference(&offset(below, reach, ARC));
             if beyond.is_empty() {
                 return Region::empty();
             }
-            let mut overhang = layer.region.difference(below).intersection(&beyond.offset(reach * 1.05 + 0.01, ARC));
+            let mut overhang = layer.region.difference(below).intersection(&offset(&beyond, reach * 1.05 + 0.01, ARC));
             // A bridge spans its own area; the perimeters around it still get support.
             for island in &regions[i].islands {
                 for bridge in &island.bridges {
-                    overhang = overhang.difference(&bridge.area.offset(s / 2.0, ARC));
+                    overhang = overhang.difference(&offset(&bridge.area, s / 2.0, ARC));
                 }
             }
             overhang.parts.retain(|p| p.area() > 0.25 * s * s);
@@ -79,7 +80,7 @@ pub fn generate(stack: &LayerStack, regions: &[LayerRegions], config: &Config) -
     }
     let (z_gap, interface_layers) = (print.support_z_gap_layers as usize, print.support_interface_layers as usize);
     let xy = print.support_xy_gap_mm;
-    let grown: Vec<Region> = stack.layers.par_iter().map(|l| l.region.offset(xy, ARC)).collect();
+    let grown: Vec<Region> = stack.layers.par_iter().map(|l| offset(&l.region, xy, ARC)).collect();
 
     // Where a column from the bed may stand: shrinks upward wherever the model is.
     let allowed: Option<Vec<Region>> = (config.options.supports == SupportMode::BuildplateOnly).then(|| {

@@ -15,6 +15,7 @@ use dualtile_geom::{Join, Point, Polygon, Region};
 use rayon::prelude::*;
 
 use crate::infill;
+use crate::outline::offset;
 use crate::perimeters::path_length;
 use crate::plan::{LayerPlan, MovePlan, Role, Step};
 use crate::regions::{Island, LayerRegions};
@@ -175,7 +176,7 @@ fn support_paths(layer: &Layer, classified: &LayerRegions, config: &Config, s: f
         return paths;
     }
     // An outline holds the sparse lines together and keeps narrow columns from being missed.
-    for ring in support.base.offset(-s / 2.0, Join::Round { max_error_mm: 0.02 }).rings() {
+    for ring in offset(&support.base, -s / 2.0, Join::Round { max_error_mm: 0.02 }).rings() {
         paths.push(Path { points: ring.points().to_vec(), closed: true, role: Role::SupportMaterial, width_mm: w });
     }
     let spacing = config.printer.print.support_spacing_mm.max(s);
@@ -370,8 +371,8 @@ impl EdgeIndex {
     }
 }
 
+/// Half-open at ring vertices (see [`crate::travel`]), so a travel through a
+/// hole's vertex is still seen to cross its outline.
 fn segments_cross(a: Point, b: Point, c: Point, d: Point) -> bool {
-    let o = |p: Point, q: Point, r: Point| (q - p).perp_dot(r - p);
-    let (d1, d2, d3, d4) = (o(c, d, a), o(c, d, b), o(a, b, c), o(a, b, d));
-    (d1 * d2 < 0.0) && (d3 * d4 < 0.0)
+    crate::travel::proper_crossing(a, b, c, d).is_some()
 }

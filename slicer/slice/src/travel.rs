@@ -45,7 +45,7 @@ struct Crossing {
 impl Boundary {
     /// The travel boundary inside `outline` (one island), `inset` mm in.
     pub fn new(outline: &Region, inset: f64) -> Self {
-        let region = outline.offset(-inset, Join::Miter { min_angle_rad: 0.3 });
+        let region = crate::outline::offset(outline, -inset, Join::Miter { min_angle_rad: 0.3 });
         let rings: Vec<Vec<Point>> = region.rings().map(|r| r.points().to_vec()).collect();
         let along = rings
             .iter()
@@ -301,7 +301,7 @@ impl EdgeGrid {
 /// vertex exactly on the line counts for one of its two edges when the ring
 /// passes through the line there, for none or both when it only touches), so
 /// that crossings still pair up when the line runs through a vertex.
-fn proper_crossing(a: Point, b: Point, c: Point, d: Point) -> Option<f64> {
+pub(crate) fn proper_crossing(a: Point, b: Point, c: Point, d: Point) -> Option<f64> {
     let o = |p: Point, q: Point, r: Point| (q - p).perp_dot(r - p);
     let (d1, d2, d3, d4) = (o(c, d, a), o(c, d, b), o(a, b, c), o(a, b, d));
     if d1 * d2 < 0.0 && (d3 > 0.0) != (d4 > 0.0) { Some(d1 / (d1 - d2)) } else { None }
