@@ -16,9 +16,6 @@ use dualtile_mesh::{Mesh, Vec3};
 use crate::topology::{cut, edge_key, neighbours};
 use crate::{ParamError, ParamOptions, Parametrisation, flatten};
 
-/// The first seam's length as a fraction of √(surface area): for a sphere, about a fifth of a meridian.
-const INITIAL_SEAM_FRACTION: f64 = 0.15;
-
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Entry {
     cost: f64,
@@ -147,9 +144,14 @@ pub(crate) fn parametrise_closed(mesh: &Mesh, options: &ParamOptions) -> Result<
         height: depth.iter().map(|d| (hi - d) / range).collect(),
         weight: options.seam_height_weight,
     };
-    let target = INITIAL_SEAM_FRACTION * mesh.surface_area().sqrt();
+    // The first cut runs from the bottom to the top: a closed surface needs a cut through its extremes to open
+    // up (a sphere's half meridian), and the height cost keeps it on the low, cheap side where it has a choice.
+    let top = (0..mesh.vertices.len())
+        .filter(|&v| used[v])
+        .min_by(|&a, &b| depth[a].total_cmp(&depth[b]).then(a.cmp(&b)))
+        .ok_or(ParamError::Empty)? as u32;
     let first = graph
-        .path(&[bottom], |_, length, hops| hops >= 2 && length >= target)
+        .path(&[bottom], |v, _, hops| v == top && hops >= 2)
         .or_else(|| graph.path(&[bottom], |_, _, hops| hops >= 2))
         .ok_or_else(|| ParamError::Solver("no seam of two edges from the bottom vertex".into()))?;
     let mut seam = Seam { edges: HashSet::new(), vertices: Vec::new(), member: vec![false; mesh.vertices.len()] };

@@ -198,3 +198,32 @@ proptest! {
         assert_valid(&m, &p);
     }
 }
+
+#[test]
+fn a_sphere_seam_opens_it_with_bounded_distortion() {
+    let m = icosphere(50.0, 3);
+    let p = parametrise(&m, &opts()).unwrap();
+    let s = p.summary;
+    // A half meridian and its branches: a sphere can never flatten isometrically, but most of it stays within
+    // a factor 2 of its length scale and a right angle within about 35°.
+    assert!(s.angle_mean_deg < 30.0, "{s:?}");
+    assert!(s.stretch_p95 < 2.5, "{s:?}");
+    assert!(s.area_ratio_p05 > 0.4 && s.area_ratio_p95 < 2.5, "{s:?}");
+}
+
+/// Release-mode acceptance: a 20k-face sphere and finer random blobs stay bijective.
+#[test]
+#[ignore = "heavy: run with --release --ignored"]
+fn heavy_fine_spheres_and_blobs_flatten_bijectively() {
+    let m = icosphere(50.0, 5);
+    let p = parametrise(&m, &opts()).unwrap();
+    assert_valid(&m, &p);
+    let m = shapes::uv_sphere(Vec3::ZERO, 50.0, 100, 101);
+    let p = parametrise(&m, &opts()).unwrap();
+    assert_valid(&m, &p);
+    for seed in [1, 2, 3] {
+        let m = blob(seed, 4);
+        let p = parametrise(&m, &opts()).unwrap();
+        assert_valid(&m, &p);
+    }
+}
