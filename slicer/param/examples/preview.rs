@@ -18,6 +18,8 @@ fn main() {
         ("icosphere", icosphere(50.0, 3)),
         ("uv-sphere", shapes::uv_sphere(Vec3::ZERO, 50.0, 24, 32)),
         ("cylinder", shapes::cylinder(Vec3::ZERO, 20.0, 60.0, 32)),
+        ("uv-sphere-fine", shapes::uv_sphere(Vec3::ZERO, 50.0, 100, 101)),
+        ("icosphere-20k", icosphere(50.0, 5)),
     ];
     for (name, mesh) in models {
         let t = Instant::now();
@@ -26,10 +28,11 @@ fn main() {
                 let path = out.join(format!("{name}.svg"));
                 std::fs::write(&path, p.svg()).expect("the SVG can be written");
                 println!(
-                    "{name}: {} faces in {:.3} s, seam {} edges, bijective {}; {:?} -> {}",
+                    "{name}: {} faces in {:.3} s, seam {} edges, {} ARAP iterations, bijective {}; {:?} -> {}",
                     mesh.triangles.len(),
                     t.elapsed().as_secs_f64(),
                     p.seam.len(),
+                    p.arap_iterations,
                     p.is_bijective(),
                     p.summary,
                     path.display()

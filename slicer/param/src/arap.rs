@@ -18,10 +18,12 @@ use crate::{ParamError, ParamOptions};
 #[derive(Debug, Clone)]
 pub(crate) struct Arap {
     pub(crate) uv: Vec<[f64; 2]>,
-    #[allow(dead_code)]
     pub(crate) iterations: usize,
+    /// Energy at the start and at the end.
     #[allow(dead_code)]
     pub(crate) energy: (f64, f64),
+    /// The last iterate of a plain (unconstrained) run that was bijective.
+    last_bijective: Option<Vec<[f64; 2]>>,
 }
 
 /// A triangle in its own plane: corners at (0, 0), (x1, 0), (x2, y2), and the cotangents opposite each edge.
@@ -113,69 +115,103 @@ pub(crate) fn arap(
         }
     }
     let spd = Spd::new(n - 1, &entries)?;
-    let mut uv = start;
-    let mut rotations = vec![(1.0, 0.0); mesh.triangles.len()];
-    let mut previous = f64::INFINITY;
-    let mut first = f64::NAN;
-    let mut iterations = 0;
-    let mut bu = vec![0.0; n - 1];
-    let mut bv = vec![0.0; n - 1];
-    for _ in 0..options.arap_iterations {
-        // Local step, and the energy of the current uv with its best rotations.
-        let mut energy = 0.0;
-        for ((t, f), rot) in mesh.triangles.iter().zip(&frames).zip(&mut rotations) {
-            let j = jacobian(f, corner_uv(&uv, *t));
-            *rot = closest_rotation(j);
-            let (c, s) = *rot;
-            energy += f.area * ((j[0] - c).powi(2) + (j[1] + s).powi(2) + (j[2] - s).powi(2) + (j[3] - c).powi(2));
-        }
-        if first.is_nan() {
-            first = energy;
-        }
-        if previous.is_finite() && previous - energy <= options.tolerance * previous {
-            previous = previous.min(energy);
-            break;
-        }
-        previous = energy;
-        iterations += 1;
-        // Global step: L u = Σ w R (x_a − x_b), with the pinned vertex moved to the right-hand side.
-        bu.fill(0.0);
-        bv.fill(0.0);
-        for ((t, f), &(c, s)) in mesh.triangles.iter().zip(&frames).zip(&rotations) {
-            for k in 0..3 {
-                let (a, b) = (t[k] as usize, t[(k + 1) % 3] as usize);
-                let w = f.cot[k];
-                let d = [f.x[k][0] - f.x[(k + 1) % 3][0], f.x[k][1] - f.x[(k + 1) % 3][1]];
-                let rd = [c * d[0] - s * d[1], s * d[0] + c * d[1]];
-                let (ia, ib) = (index[a], index[b]);
-                if ia != NONE {
-                    bu[ia as usize] += w * rd[0];
-                    bv[ia as usize] += w * rd[1];
-                    if ib == NONE {
-                        bu[ia as usize] += w * uv[b][0];
-                        bv[ia as usize] += w * uv[b][1];
+    let system = System { mesh, boundary, frames: &frames, index: &index, spd: &spd };
+    // Liu et al.'s plain iteration first: it converges best, and full steps that flip triangles on the way often
+    // unflip them later. If it ends bijective, that is the answer; if not, constrained steps go on from its last
+    // bijective iterate (at worst the Tutte start).
+    let free = system.iterate(start.clone(), options, false)?;
+    if all_positive(mesh, &free.uv) && boundary_is_simple(boundary, &free.uv) {
+        return Ok(free);
+    }
+    let mut safe = system.iterate(free.last_bijective.unwrap_or(start), options, true)?;
+    safe.iterations += free.iterations;
+    Ok(safe)
+}
+
+struct System<'a> {
+    mesh: &'a Mesh,
+    boundary: &'a [u32],
+    frames: &'a [Frame],
+    index: &'a [u32],
+    spd: &'a Spd,
+}
+
+impl System<'_> {
+    /// ARAP iterations from `uv`; with `injective`, every step is shortened to keep the map bijective.
+    fn iterate(&self, mut uv: Vec<[f64; 2]>, options: &ParamOptions, injective: bool) -> Result<Arap, ParamError> {
+        let Self { mesh, boundary, frames, index, spd } = *self;
+        let n = mesh.vertices.len();
+        let mut rotations = vec![(1.0, 0.0); mesh.triangles.len()];
+        let mut previous = f64::INFINITY;
+        let mut first = f64::NAN;
+        let mut iterations = 0;
+        let mut last_bijective = None;
+        let mut bu = vec![0.0; n - 1];
+        let mut bv = vec![0.0; n - 1];
+        for _ in 0..options.arap_iterations {
+            // Local step, and the energy of the current uv with its best rotations.
+            let mut energy = 0.0;
+            for ((t, f), rot) in mesh.triangles.iter().zip(frames).zip(&mut rotations) {
+                let j = jacobian(f, corner_uv(&uv, *t));
+                *rot = closest_rotation(j);
+                let (c, s) = *rot;
+                energy += f.area * ((j[0] - c).powi(2) + (j[1] + s).powi(2) + (j[2] - s).powi(2) + (j[3] - c).powi(2));
+            }
+            if first.is_nan() {
+                first = energy;
+            }
+            if previous.is_finite() && previous - energy <= options.tolerance * previous {
+                previous = previous.min(energy);
+                break;
+            }
+            previous = energy;
+            iterations += 1;
+            // Global step: L u = Σ w R (x_a − x_b), with the pinned vertex moved to the right-hand side.
+            bu.fill(0.0);
+            bv.fill(0.0);
+            for ((t, f), &(c, s)) in mesh.triangles.iter().zip(frames).zip(&rotations) {
+                for k in 0..3 {
+                    let (a, b) = (t[k] as usize, t[(k + 1) % 3] as usize);
+                    let w = f.cot[k];
+                    let d = [f.x[k][0] - f.x[(k + 1) % 3][0], f.x[k][1] - f.x[(k + 1) % 3][1]];
+                    let rd = [c * d[0] - s * d[1], s * d[0] + c * d[1]];
+                    let (ia, ib) = (index[a], index[b]);
+                    if ia != NONE {
+                        bu[ia as usize] += w * rd[0];
+                        bv[ia as usize] += w * rd[1];
+                        if ib == NONE {
+                            bu[ia as usize] += w * uv[b][0];
+                            bv[ia as usize] += w * uv[b][1];
+                        }
                     }
-                }
-                if ib != NONE {
-                    bu[ib as usize] -= w * rd[0];
-                    bv[ib as usize] -= w * rd[1];
-                    if ia == NONE {
-                        bu[ib as usize] += w * uv[a][0];
-                        bv[ib as usize] += w * uv[a][1];
+                    if ib != NONE {
+                        bu[ib as usize] -= w * rd[0];
+                        bv[ib as usize] -= w * rd[1];
+                        if ia == NONE {
+                            bu[ib as usize] += w * uv[a][0];
+                            bv[ib as usize] += w * uv[a][1];
+                        }
                     }
                 }
             }
+            spd.solve2(&mut bu, &mut bv)?;
+            let target: Vec<[f64; 2]> = (0..n)
+                .map(|v| if index[v] == NONE { uv[v] } else { [bu[index[v] as usize], bv[index[v] as usize]] })
+                .collect();
+            if injective {
+                match injective_step(mesh, boundary, &uv, &target) {
+                    Some(next) => uv = next,
+                    None => break,
+                }
+            } else {
+                uv = target;
+                if all_positive(mesh, &uv) && boundary_is_simple(boundary, &uv) {
+                    last_bijective = Some(uv.clone());
+                }
+            }
         }
-        spd.solve2(&mut bu, &mut bv)?;
-        let target: Vec<[f64; 2]> = (0..n)
-            .map(|v| if index[v] == NONE { uv[v] } else { [bu[index[v] as usize], bv[index[v] as usize]] })
-            .collect();
-        match injective_step(mesh, boundary, &uv, &target) {
-            Some(next) => uv = next,
-            None => break,
-        }
+        Ok(Arap { uv, iterations, energy: (first, previous), last_bijective })
     }
-    Ok(Arap { uv, iterations, energy: (first, previous) })
 }
 
 /// The longest step from `uv` towards `target` (at most all the way) that keeps every triangle strictly

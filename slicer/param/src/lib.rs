@@ -129,6 +129,8 @@ pub struct Parametrisation {
     /// Per triangle, in the order of `mesh.triangles`.
     pub distortion: Vec<FaceDistortion>,
     pub summary: DistortionSummary,
+    /// ARAP iterations the final flattening took (it stops early once the energy no longer falls).
+    pub arap_iterations: usize,
 }
 
 /// Flattens `mesh` (a disk or a closed genus-0 surface) as rigidly as possible. See the crate documentation.
@@ -152,7 +154,8 @@ pub(crate) fn flatten(
 ) -> Result<Parametrisation, ParamError> {
     let boundary = topology::boundary_loop(&disk.mesh);
     let start = tutte::embed(&disk.mesh, &boundary)?;
-    let mut uv = arap::arap(&disk.mesh, &boundary, start, options)?.uv;
+    let run = arap::arap(&disk.mesh, &boundary, start, options)?;
+    let mut uv = run.uv;
     let area3: f64 = input.surface_area();
     let area2: f64 = distortion::uv_area(&disk.mesh, &uv);
     let s = (area3 / area2).sqrt();
@@ -161,7 +164,16 @@ pub(crate) fn flatten(
     }
     let distortion = distortion::per_face(&disk.mesh, &uv);
     let summary = DistortionSummary::new(&disk.mesh, &distortion);
-    Ok(Parametrisation { mesh: disk.mesh, uv, vertex_origin: disk.origin, seam, boundary, distortion, summary })
+    Ok(Parametrisation {
+        mesh: disk.mesh,
+        uv,
+        vertex_origin: disk.origin,
+        seam,
+        boundary,
+        distortion,
+        summary,
+        arap_iterations: run.iterations,
+    })
 }
 
 impl Parametrisation {

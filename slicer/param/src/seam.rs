@@ -16,6 +16,13 @@ use dualtile_mesh::{Mesh, Vec3};
 use crate::topology::{cut, edge_key, neighbours};
 use crate::{ParamError, ParamOptions, Parametrisation, flatten};
 
+/// ARAP iterations of a flattening that only decides where the next seam branch goes.
+const TRIAL_ITERATIONS: usize = 25;
+
+/// A branch that lowers the 95th-percentile stretch by less than this fraction is the last: more seam would cut
+/// the model up for little gain (a sphere cannot flatten isometrically however it is cut).
+const MIN_BRANCH_GAIN: f64 = 0.03;
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Entry {
     cost: f64,
@@ -156,7 +163,10 @@ pub(crate) fn parametrise_closed(mesh: &Mesh, options: &ParamOptions) -> Result<
         .ok_or_else(|| ParamError::Solver("no seam of two edges from the bottom vertex".into()))?;
     let mut seam = Seam { edges: HashSet::new(), vertices: Vec::new(), member: vec![false; mesh.vertices.len()] };
     seam.add(&first);
-    let mut result = flatten(mesh, cut(mesh, &seam.edges), seam.list(), options)?;
+    // Trial flattenings only have to show where the stretch is: a few ARAP iterations do; the last one runs fully.
+    let mut trial = options.clone();
+    trial.arap_iterations = options.arap_iterations.min(TRIAL_ITERATIONS);
+    let mut result = flatten(mesh, cut(mesh, &seam.edges), seam.list(), &trial)?;
     for _ in 0..options.max_seam_branches {
         if result.summary.stretch_p95 <= options.target_stretch {
             break;
@@ -177,6 +187,15 @@ pub(crate) fn parametrise_closed(mesh: &Mesh, options: &ParamOptions) -> Result<
         };
         let Some(branch) = graph.path(&seam.vertices, |v, _, _| v as usize == worst) else { break };
         seam.add(&branch);
+        let next = flatten(mesh, cut(mesh, &seam.edges), seam.list(), &trial)?;
+        let gain = 1.0 - next.summary.stretch_p95 / result.summary.stretch_p95;
+        result = next;
+        if gain < MIN_BRANCH_GAIN {
+            break;
+        }
+    }
+    // A trial that stopped before its limit has converged: running it again in full would repeat it.
+    if trial.arap_iterations < options.arap_iterations && result.arap_iterations >= trial.arap_iterations {
         result = flatten(mesh, cut(mesh, &seam.edges), seam.list(), options)?;
     }
     Ok(result)
