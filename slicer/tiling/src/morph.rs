@@ -45,6 +45,16 @@ pub struct MorphOptions {
     /// swan/lily and bird/fish). The solid is not refined: T1 stays so close
     /// to S1 that the point-to-point fit is already the best one.
     pub icp_steps: usize,
+    /// Steps (shares of the tile's bounding-box diagonal; turns and log
+    /// scales in radians at twice that) of the pattern search on phi itself
+    /// that [`polish`] runs from the ICP alignment (default 4%, 2%, 1%, 0.5%).
+    pub phi_steps: Vec<f64>,
+    /// Rounds of the nearest-shape coupling after the TAR-matched blend:
+    /// T1's arcs blended (at each of `weights`) towards the nearest points of
+    /// S2 as aligned to T2, each round from the best pair so far (default 0:
+    /// measured on the shipped pairs, E at λ = 0.5 never chose it, see the
+    /// README; it triples the time of a pair).
+    pub nearest_rounds: usize,
 }
 
 impl Default for MorphOptions {
@@ -57,6 +67,8 @@ impl Default for MorphOptions {
             intrinsic: true,
             fit_corners: true,
             icp_steps: 8,
+            phi_steps: vec![0.04, 0.02, 0.01, 0.005],
+            nearest_rounds: 0,
         }
     }
 }
@@ -422,6 +434,17 @@ pub fn morph(
         Some(Coupled { arcs, t1, t2, solid, hollow, energy, weights: w, s2_aligned })
     };
 
+    // One coupled pair from finished arcs; S2's alignment starts from the
+    // one `from` was measured with, carried along T2's point correspondence.
+    let evaluate_arcs = |arcs: [Vec<Point>; 4], from: &Coupled, w: [f64; 4]| -> Option<Coupled> {
+        let (t1, t2) = layout.couple(&arcs).ok()?;
+        let s1_fit = similarity_fit(&s1_points, t1.points());
+        let (solid, _) = deformation(&t1, &s1.outline.transformed(s1_fit), &Tar::of(&t1, n), &tar_s1, 0);
+        let guess = from.s2_aligned.transformed(similarity_fit(from.t2.points(), t2.points()));
+        let (hollow, s2_aligned) = deformation(&t2, &guess, &Tar::of(&t2, n), &tar_s2, options.icp_steps);
+        let energy = options.lambda * solid.f() + (1.0 - options.lambda) * hollow.f();
+        Some(Coupled { arcs, t1, t2, solid, hollow, energy, weights: w, s2_aligned })
+    };
     let better = |c: &Option<Coupled>, best: &Option<Coupled>| match (c, best) {
         (Some(c), Some(b)) => c.energy < b.energy,
         (Some(_), None) => true,
@@ -453,5 +476,123 @@ pub fn morph(
             }
         }
     }
+    // The nearest-shape coupling: every point of T2 pulled towards the
+    // nearest point of S2 as aligned to it, so that the area an arc gives up
+    // goes straight to S2 (no sliding along it, as TAR-matched targets do).
+    for _round in 0..options.nearest_rounds {
+        let Some(current) = best.as_ref() else { break };
+        let targets: Vec<Point> = current.t2.points().iter().map(|q| nearest_on(&current.s2_aligned, *q)).collect();
+        let mut offset = 0;
+        let mut back: [Vec<Point>; 4] = Default::default();
+        let ring = current.t2.len();
+        for piece in &layout.pieces {
+            let len = current.arcs[piece.arc].len();
+            let along: Vec<Point> = (0..len).map(|q| targets[(offset + q) % ring]).collect();
+            offset += len - 1;
+            back[piece.arc] = layout.unplace(piece, &along);
+        }
+        let start = current.clone();
+        for &w in &options.weights {
+            if w >= 1.0 {
+                continue;
+            }
+            let arcs: [Vec<Point>; 4] = std::array::from_fn(|k| {
+                let mixed: Vec<Point> = s1_arcs[k].iter().zip(&back[k]).map(|(a, b)| *a * w + *b * (1.0 - w)).collect();
+                pin(&mixed, layout.vertices[k], layout.vertices[(k + 1) % 4])
+            });
+            let c = evaluate_arcs(arcs, &start, [w; 4]);
+            if better(&c, &best) {
+                best = c;
+            }
+        }
+    }
     best
+}
+
+/// Samples per ring while [`phi_alignment`] searches (the booleans dominate
+/// its cost; the final phi is taken at full resolution).
+const PHI_SEARCH_POINTS: usize = 128;
+
+/// Eq. 3 asks for the best similarity alignment, and ICP only minimises
+/// point distances: a pattern search on phi itself (translation, turn and
+/// log scale about the tile's centroid) from `start`, coarse to fine. Returns
+/// phi at full resolution and the aligned source; never worse than `start`.
+pub fn phi_alignment(t: &Polygon, start: &Polygon, steps: &[f64]) -> (f64, Polygon) {
+    let initial = phi(t, start);
+    if steps.is_empty() {
+        return (initial, start.clone());
+    }
+    let (tc, sc) = (t.resampled(PHI_SEARCH_POINTS), start.resampled(PHI_SEARCH_POINTS));
+    let size = t.bbox().diagonal();
+    let centre = t.centroid();
+    let transform = |p: [f64; 4]| -> DAffine2 {
+        DAffine2::from_translation(centre + Point::new(p[0], p[1]))
+            * DAffine2::from_scale_angle_translation(Point::splat(p[3].exp()), p[2], Point::ZERO)
+            * DAffine2::from_translation(-centre)
+    };
+    let mut p = [0.0; 4];
+    let mut best = phi(&tc, &sc);
+    for &share in steps {
+        let deltas = [share * size, share * size, share * 2.0, share * 2.0];
+        for _pass in 0..6 {
+            let mut improved = false;
+            for k in 0..4 {
+                for sign in [1.0, -1.0] {
+                    let mut q = p;
+                    q[k] += sign * deltas[k];
+                    let f = phi(&tc, &sc.transformed(transform(q)));
+                    if f < best {
+                        (best, p) = (f, q);
+                        improved = true;
+                    }
+                }
+            }
+            if !improved {
+                break;
+            }
+        }
+    }
+    let aligned = start.transformed(transform(p));
+    let refined = phi(t, &aligned);
+    if refined < initial { (refined, aligned) } else { (initial, start.clone()) }
+}
+
+/// Takes both tiles' phi after the [`phi_alignment`] search and updates E.
+/// Run on the finished schemes only: it costs tens of milliseconds a scheme,
+/// the whole morph's evaluations a few each. The solid's search starts from
+/// S1 as it is (T1 lives in S1's frame).
+pub fn polish(c: &mut Coupled, s1: &Shape, options: &MorphOptions) {
+    let (solid, _) = phi_alignment(&c.t1, &s1.outline, &options.phi_steps);
+    c.solid.phi = c.solid.phi.min(solid);
+    let (hollow, aligned) = phi_alignment(&c.t2, &c.s2_aligned, &options.phi_steps);
+    if hollow < c.hollow.phi {
+        c.hollow.phi = hollow;
+        c.s2_aligned = aligned;
+    }
+    c.energy = options.lambda * c.solid.f() + (1.0 - options.lambda) * c.hollow.f();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_phi_search_undoes_a_misalignment() {
+        let star: Vec<Point> = (0..120)
+            .map(|i| {
+                let a = f64::from(i) / 120.0 * std::f64::consts::TAU;
+                Point::new(a.cos(), a.sin()) * (10.0 + 3.0 * (5.0 * a).cos())
+            })
+            .collect();
+        let t = Polygon::new(star).unwrap();
+        let off = DAffine2::from_scale_angle_translation(Point::splat(1.06), 0.08, Point::new(0.8, -0.5));
+        let start = t.transformed(off);
+        let before = phi(&t, &start);
+        let (after, aligned) = phi_alignment(&t, &start, &[0.04, 0.02, 0.01, 0.005]);
+        assert!(before > 0.1, "the start is visibly off: {before}");
+        assert!(after < 0.25 * before, "{before} -> {after}");
+        assert!((phi(&t, &aligned) - after).abs() < 1e-12);
+        // Never worse than where it started, even with nothing to gain.
+        assert_eq!(phi_alignment(&t, &t, &[0.04]).0, 0.0);
+    }
 }

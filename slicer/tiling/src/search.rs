@@ -6,7 +6,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::candidates::candidate_vertices;
-use crate::morph::{Coupled, MorphOptions, morph};
+use crate::morph::{Coupled, MorphOptions, morph, polish};
 use crate::rules::{Layout, Rule, nearest_parallelogram, pin_arcs, split_arcs};
 use crate::shape::Shape;
 use crate::tar::{DswOptions, Tar, dsw};
@@ -44,6 +44,10 @@ pub struct SearchOptions {
     pub mirror: bool,
     /// Morph options (λ, weights, sample counts).
     pub morph: MorphOptions,
+    /// The best this many finished schemes (at least the `top_k` asked for)
+    /// get their phi from the search on phi itself ([`polish`]) and are
+    /// ranked again (default 4).
+    pub polish: usize,
 }
 
 impl Default for SearchOptions {
@@ -59,6 +63,7 @@ impl Default for SearchOptions {
             spikes: vec![0.03, 0.015],
             mirror: true,
             morph: MorphOptions::default(),
+            polish: 4,
         }
     }
 }
@@ -311,6 +316,9 @@ pub fn tile(s1: &Shape, s2: &Shape, top_k: usize, options: &SearchOptions) -> Re
     }
     // Stable: ties keep the unmirrored, lower-index scheme first.
     done.sort_by(|a, b| a.coupled.energy.total_cmp(&b.coupled.energy));
+    let polished = options.polish.max(top_k).min(done.len());
+    done[..polished].par_iter_mut().for_each(|c| polish(&mut c.coupled, s1, &options.morph));
+    done.sort_by(|a, b| a.coupled.energy.total_cmp(&b.coupled.energy));
     if done.is_empty() {
         return Err(no_scheme());
     }
@@ -390,7 +398,8 @@ pub fn suggest(
     ranked.sort_by(order);
     let refine = refine.min(ranked.len());
     for (_, s) in &mut ranked[..refine] {
-        if let Some(best) = rank(options, &s.shape, options.shortlist_per_rule) {
+        if let Some(mut best) = rank(options, &s.shape, options.shortlist_per_rule) {
+            polish(&mut best.coupled, s1, &options.morph);
             if best.coupled.energy <= s.energy {
                 s.energy = best.coupled.energy;
                 s.best = best;

@@ -15,6 +15,8 @@ fn fast_options(rule: Rule) -> SearchOptions {
     o.parallelogram_tolerance = 0.12;
     let mut m = MorphOptions::default();
     m.weights = vec![0.5, 1.0];
+    // The nearest-shape coupling is off by default; its tiles must be valid too.
+    m.nearest_rounds = 1;
     o.morph = m;
     o
 }
