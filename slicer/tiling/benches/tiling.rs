@@ -66,6 +66,18 @@ fn main() {
             c.coupled.solid.phi,
             c.coupled.hollow.phi
         );
+        // The pipeline before the phi-alignment polish, timed in the same
+        // conditions (this machine's load varies by 2-3x between runs).
+        let mut before = opts.clone();
+        before.polish = 0;
+        let t = Instant::now();
+        let result = tile(&s1, &s2, 1, &before).expect("tiling");
+        println!(
+            "  without polish: {:.3} s, phi solid {:.3}, hollow {:.3}",
+            t.elapsed().as_secs_f64(),
+            result[0].coupled.solid.phi,
+            result[0].coupled.hollow.phi
+        );
     }
     for name in ["camel", "swan", "bird"] {
         let Some(s1) = find(name) else { continue };

@@ -557,13 +557,12 @@ pub fn phi_alignment(t: &Polygon, start: &Polygon, steps: &[f64]) -> (f64, Polyg
     if refined < initial { (refined, aligned) } else { (initial, start.clone()) }
 }
 
-/// Takes both tiles' phi after the [`phi_alignment`] search and updates E.
+/// Takes the hollow's phi after the [`phi_alignment`] search and updates E.
 /// Run on the finished schemes only: it costs tens of milliseconds a scheme,
-/// the whole morph's evaluations a few each. The solid's search starts from
-/// S1 as it is (T1 lives in S1's frame).
-pub fn polish(c: &mut Coupled, s1: &Shape, options: &MorphOptions) {
-    let (solid, _) = phi_alignment(&c.t1, &s1.outline, &options.phi_steps);
-    c.solid.phi = c.solid.phi.min(solid);
+/// the whole morph's evaluations a few each. The solid is left as measured:
+/// searching its alignment too changed no solid phi on the shipped pairs
+/// (T1 stays within a few percent of S1, where the point fit is the best).
+pub fn polish(c: &mut Coupled, options: &MorphOptions) {
     let (hollow, aligned) = phi_alignment(&c.t2, &c.s2_aligned, &options.phi_steps);
     if hollow < c.hollow.phi {
         c.hollow.phi = hollow;

@@ -44,9 +44,10 @@ pub struct SearchOptions {
     pub mirror: bool,
     /// Morph options (λ, weights, sample counts).
     pub morph: MorphOptions,
-    /// The best this many finished schemes (at least the `top_k` asked for)
-    /// get their phi from the search on phi itself ([`polish`]) and are
-    /// ranked again (default 4).
+    /// The best this many finished schemes (at least the `top_k` asked for;
+    /// 0: none) get the hollow's phi from the search on phi itself
+    /// ([`polish`]) and are ranked again (default 4). In `suggest`, 0 also
+    /// leaves the refined shapes unpolished.
     pub polish: usize,
 }
 
@@ -316,8 +317,8 @@ pub fn tile(s1: &Shape, s2: &Shape, top_k: usize, options: &SearchOptions) -> Re
     }
     // Stable: ties keep the unmirrored, lower-index scheme first.
     done.sort_by(|a, b| a.coupled.energy.total_cmp(&b.coupled.energy));
-    let polished = options.polish.max(top_k).min(done.len());
-    done[..polished].par_iter_mut().for_each(|c| polish(&mut c.coupled, s1, &options.morph));
+    let polished = if options.polish == 0 { 0 } else { options.polish.max(top_k).min(done.len()) };
+    done[..polished].par_iter_mut().for_each(|c| polish(&mut c.coupled, &options.morph));
     done.sort_by(|a, b| a.coupled.energy.total_cmp(&b.coupled.energy));
     if done.is_empty() {
         return Err(no_scheme());
@@ -399,7 +400,9 @@ pub fn suggest(
     let refine = refine.min(ranked.len());
     for (_, s) in &mut ranked[..refine] {
         if let Some(mut best) = rank(options, &s.shape, options.shortlist_per_rule) {
-            polish(&mut best.coupled, s1, &options.morph);
+            if options.polish > 0 {
+                polish(&mut best.coupled, &options.morph);
+            }
             if best.coupled.energy <= s.energy {
                 s.energy = best.coupled.energy;
                 s.best = best;
