@@ -50,6 +50,8 @@ pub enum Command {
     SimPrinter(crate::commands::sim_printer::SimPrinterArgs),
     /// Slice a mesh for an FDM printer: G-code and a PNG of a few layers.
     Slice(crate::commands::slice::SliceArgs),
+    /// Make a tiling fabricable and extrude it into a flat panel: STL, 3MF, SVG and PNG.
+    Panel(crate::commands::panel::PanelArgs),
 }
 
 #[derive(Debug, Subcommand)]

@@ -26,7 +26,7 @@
 use std::f64::consts::TAU;
 
 use dualtile_geom::tolerance::POINT_EPS_MM;
-use dualtile_geom::{BoundingBox, Join, PeriodicPattern, Point, Polygon, Region};
+use dualtile_geom::{BoundingBox, DAffine2, Join, PeriodicPattern, Point, Polygon, Region};
 use dualtile_profiles::{Material, Printer};
 use dualtile_tiling::{TileKind, Tiling};
 use serde::{Deserialize, Serialize};
@@ -52,18 +52,21 @@ pub struct PatternOptions {
     /// when given it replaces `connector_width_mm`. Entries that are the same
     /// vertex modulo the lattice are one connector, which gets the widest.
     pub connector_widths_mm: Option<Vec<f64>>,
+    /// The tiling is scaled by this factor first (default 1), so the same
+    /// tiling.json makes coarser or finer panels; connector widths are not scaled.
+    pub scale: f64,
 }
 
 impl Default for PatternOptions {
     fn default() -> Self {
-        Self { connector_width_mm: DEFAULT_CONNECTOR_WIDTH_MM, connector_widths_mm: None }
+        Self { connector_width_mm: DEFAULT_CONNECTOR_WIDTH_MM, connector_widths_mm: None, scale: 1.0 }
     }
 }
 
 impl PatternOptions {
     /// Every connector `width_mm` wide.
     pub fn with_width(width_mm: f64) -> Self {
-        Self { connector_width_mm: width_mm, connector_widths_mm: None }
+        Self { connector_width_mm: width_mm, ..Self::default() }
     }
 
     /// The width a machine (and, for a laser, its sheet) needs: see [`crate::connector_width_for`].
@@ -99,6 +102,8 @@ impl PatternOptions {
 pub enum PatternError {
     #[error("{field}: must be a positive finite width in mm, got {value}")]
     Width { field: String, value: f64 },
+    #[error("scale: must be a positive finite factor, got {0}")]
+    Scale(f64),
     #[error("connector_widths_mm: {found} widths given for the tiling's {expected} tiling vertices")]
     WidthCount { expected: usize, found: usize },
     #[error(
@@ -247,11 +252,15 @@ const DISC_ERROR_MM: f64 = 0.01;
 
 /// Grows connectors at every tiling vertex; see the module docs for the construction and why it holds.
 pub fn fabricate(tiling: &Tiling, options: &PatternOptions) -> Result<Pattern, PatternError> {
-    let vertices: Vec<Point> = tiling.tiling_vertices.iter().map(|&[x, y]| Point::new(x, y)).collect();
+    let scale = options.scale;
+    if !(scale.is_finite() && scale > 0.0) {
+        return Err(PatternError::Scale(scale));
+    }
+    let vertices: Vec<Point> = tiling.tiling_vertices.iter().map(|&[x, y]| Point::new(x, y) * scale).collect();
     if vertices.is_empty() {
         return Err(PatternError::NoVertices);
     }
-    let lattice = tiling.lattice();
+    let lattice = tiling.lattice().map(|v| v * scale);
     let asked = options.widths(vertices.len())?;
     // A connector as wide as the period would swallow whole tiles; refuse
     // before the offsets are asked to reach across hundreds of copies.
@@ -267,7 +276,9 @@ pub fn fabricate(tiling: &Tiling, options: &PatternOptions) -> Result<Pattern, P
     let widths = merge_equivalent(&vertices, &asked, lattice);
     let base = widths.iter().copied().fold(f64::INFINITY, f64::min);
     let widest = widths.iter().copied().fold(0.0, f64::max);
-    let tiles = tiling.period_polygons();
+    let scaling = DAffine2::from_scale(Point::splat(scale));
+    let tiles: Vec<(TileKind, Polygon)> =
+        tiling.period_polygons().into_iter().map(|(k, p)| (k, p.transformed(scaling))).collect();
     let sources: Vec<Polygon> = tiles.iter().filter(|(k, _)| *k == TileKind::Hollow).map(|(_, p)| p.to_ccw()).collect();
     let solid_tiles = tiles.iter().filter(|(k, _)| *k == TileKind::Solid).map(|(_, p)| p.to_ccw()).collect();
 

@@ -7,11 +7,15 @@
 //! [`panel`] clips a pattern to an outline with a solid border and extrudes it
 //! into a closed triangle mesh, the [`Panel`].
 mod connectors;
+mod extrude;
 mod gap;
+mod panel;
 mod preview;
 mod width;
 
 pub use connectors::{Connector, Pattern, PatternError, PatternOptions, fabricate};
+pub use extrude::{ExtrudeError, extrude};
+pub use panel::{Outline, Panel, PanelError, PanelOptions, PanelSummary, panel};
 pub use width::connector_width_for;
 
 /// Every tolerance this crate states, in one place.

@@ -185,4 +185,16 @@ fn connectors_follow_the_tiling_vertices() {
     for (c, v) in pattern.connectors.iter().zip(&t.tiling_vertices) {
         assert_eq!(c.position, Point::new(v[0], v[1]));
     }
+    // Half the size, the same connector width.
+    let mut options = PatternOptions::with_width(1.0);
+    options.scale = 0.5;
+    let half = fabricate(&t, &options).unwrap();
+    for (c, v) in half.connectors.iter().zip(&t.tiling_vertices) {
+        assert!(c.position.distance(Point::new(v[0], v[1]) * 0.5) < 1e-9);
+        assert_eq!(c.width_mm, 1.0);
+    }
+    assert!((half.hollows.cell_area() - 0.25 * pattern.hollows.cell_area()).abs() < 1e-6 * pattern.hollows.cell_area());
+    assert!(min_gap(half.lattice, &half.hollows.islands) >= 1.0 - GAP_TOLERANCE_MM);
+    options.scale = -1.0;
+    assert_eq!(fabricate(&t, &options).unwrap_err().to_string(), "scale: must be a positive finite factor, got -1");
 }

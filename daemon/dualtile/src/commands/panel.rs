@@ -1,0 +1,145 @@
+//! `dualtile panel`: a tiling made fabricable, clipped to an outline and extruded.
+use std::path::PathBuf;
+
+use dualtile_pattern::{Outline, PanelError, PanelOptions, PatternError, PatternOptions, fabricate, panel};
+use dualtile_tiling::{SearchOptions, ShapeOptions, Tiling, library, tile};
+
+use crate::failure::Failure;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum OutlineArg {
+    Rect,
+    Circle,
+}
+
+/// `W×H` in mm.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Size(f64, f64);
+
+fn parse_size(text: &str) -> Result<Size, String> {
+    let (w, h) = text
+        .split_once(['x', 'X', '×'])
+        .ok_or_else(|| format!("`{text}` is not WxH (two sizes in mm, e.g. 150x100)"))?;
+    let parse = |s: &str, what: &str| match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        Ok(v) => Err(format!("the {what} must be a positive size in mm, got {v}")),
+        Err(_) => Err(format!("the {what} `{s}` is not a number")),
+    };
+    Ok(Size(parse(w, "width")?, parse(h, "height")?))
+}
+
+#[derive(Debug, clap::Args)]
+pub struct PanelArgs {
+    /// A tiling.json written by `dualtile tile`.
+    #[arg(long, conflicts_with_all = ["primary", "secondary"], required_unless_present = "primary")]
+    pub tiling: Option<PathBuf>,
+    /// Instead of --tiling: the solid shape (file or library name), tiled as `dualtile tile` does.
+    #[arg(long, requires = "secondary")]
+    pub primary: Option<String>,
+    /// Instead of --tiling: the hollow shape.
+    #[arg(long, requires = "primary")]
+    pub secondary: Option<String>,
+    /// Printer profile: sets the connector width and the default thickness.
+    #[arg(long)]
+    pub profile: String,
+    /// Sheet material, for a laser profile's bridge width.
+    #[arg(long)]
+    pub material: Option<String>,
+    /// Outline size in mm, `WxH`.
+    #[arg(long, value_parser = parse_size, allow_hyphen_values = true)]
+    pub size: Size,
+    #[arg(long, value_enum, default_value_t = OutlineArg::Rect)]
+    pub outline: OutlineArg,
+    /// Panel thickness in mm [default: the profile's wall_thickness_mm].
+    #[arg(long, allow_hyphen_values = true)]
+    pub thickness: Option<f64>,
+    /// Solid border inside the outline, mm.
+    #[arg(long, default_value_t = 5.0, allow_hyphen_values = true)]
+    pub border: f64,
+    /// Scale the tiling by this factor before making it fabricable (connector widths stay as they are).
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+    pub scale: f64,
+    /// Connector width in mm [default: from the profile].
+    #[arg(long, allow_hyphen_values = true)]
+    pub connector_width: Option<f64>,
+    /// Output folder (created if missing).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Also load the profiles in this file or folder.
+    #[arg(long)]
+    pub profiles_dir: Option<PathBuf>,
+}
+
+fn tiling(args: &PanelArgs) -> Result<Tiling, Failure> {
+    if let Some(path) = &args.tiling {
+        return Tiling::read(path).map_err(|e| Failure::user(format!("--tiling {}: {e}", path.display())));
+    }
+    let (Some(primary), Some(secondary)) = (&args.primary, &args.secondary) else {
+        return Err(Failure::user("give --tiling, or --primary and --secondary"));
+    };
+    let shape = |spec: &str| library::resolve(spec, &ShapeOptions::default()).map_err(Failure::user);
+    let (s1, s2) = (shape(primary)?, shape(secondary)?);
+    let options = SearchOptions::default();
+    let best = tile(&s1, &s2, 1, &options).map_err(Failure::user)?;
+    let tiling = Tiling::from_candidate(&best[0], &s1.name, &s2.name, options.morph.lambda);
+    tiling.write(&args.out).map_err(|e| Failure::user(format!("{}: cannot write: {e}", args.out.display())))?;
+    Ok(tiling)
+}
+
+pub fn run(args: &PanelArgs) -> Result<(), Failure> {
+    let set = super::profiles::load(args.profiles_dir.as_deref())?;
+    let printer = &set.printer(&args.profile).map_err(Failure::user)?.profile;
+    let material = match &args.material {
+        Some(name) => Some(&set.material(name).map_err(Failure::user)?.profile),
+        None => None,
+    };
+    let tiling = tiling(args)?;
+    let mut pattern_options = PatternOptions::for_profile(printer, material);
+    if let Some(width) = args.connector_width {
+        pattern_options.connector_width_mm = width;
+    }
+    pattern_options.scale = args.scale;
+    let pattern = fabricate(&tiling, &pattern_options).map_err(|e| match e {
+        PatternError::Scale(_) => Failure::user(format!("--scale: {e}")),
+        other => Failure::user(format!("--connector-width: {other}")),
+    })?;
+    let outline = match args.outline {
+        OutlineArg::Rect => Outline::Rect,
+        OutlineArg::Circle => Outline::Circle,
+    };
+    let mut options = PanelOptions::sized(outline, args.size.0, args.size.1).for_profile(printer);
+    if let Some(thickness) = args.thickness {
+        options.thickness_mm = thickness;
+    }
+    options.border_mm = args.border;
+    let made = panel(&pattern, &options).map_err(|e| match e {
+        PanelError::Field { field, message } => {
+            let flag = match field {
+                "width_mm" | "height_mm" => "--size",
+                "thickness_mm" => "--thickness",
+                "border_mm" => "--border",
+                _ => field,
+            };
+            Failure::user(format!("{flag}: {message}"))
+        }
+        other => Failure::user(other),
+    })?;
+    made.write(&args.out).map_err(|e| Failure::user(format!("{}: cannot write: {e}", args.out.display())))?;
+    pattern
+        .write_previews(&args.out)
+        .map_err(|e| Failure::user(format!("{}: cannot write: {e}", args.out.display())))?;
+    let summary = made.summary();
+    println!(
+        "{}/{}: {}×{} mm {}, {} holes ({} cut by the border left solid), {:.0} mm³ -> {}",
+        tiling.primary,
+        tiling.secondary,
+        summary.width_mm,
+        summary.height_mm,
+        if outline == Outline::Rect { "rectangle" } else { "circle" },
+        summary.holes,
+        summary.dropped_islands,
+        summary.volume_mm3,
+        args.out.join("panel.stl").display()
+    );
+    Ok(())
+}
