@@ -167,7 +167,7 @@ proptest! {
 }
 
 #[test]
-#[ignore = "every pair under every rule at three widths: about a minute in release"]
+#[ignore = "every pair under every rule at three widths: about 15 s in release"]
 fn heavy_every_pair_rule_and_width() {
     for pair in 0..PAIRS.len() {
         for rule in Rule::ALL {

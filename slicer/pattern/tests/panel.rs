@@ -173,7 +173,7 @@ fn bad_sizes_are_errors_that_name_the_field() {
 }
 
 #[test]
-#[ignore = "400 × 300 mm blinds under every rule: tens of thousands of cap triangles, run in release"]
+#[ignore = "400 × 300 mm blinds under every rule: tens of thousands of cap triangles, about 6 s in release"]
 fn heavy_large_panels_of_every_rule() {
     for rule in Rule::ALL {
         let pattern = pattern("swan", "lily", rule);
