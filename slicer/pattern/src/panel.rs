@@ -103,6 +103,8 @@ fn field(field: &'static str, message: impl Into<String>) -> PanelError {
 /// coordinates (the outline's bounding box from (0, 0) to (W, H), z from 0 to the thickness).
 #[derive(Debug, Clone)]
 pub struct Panel {
+    /// The requested outline size, W × H mm.
+    pub size_mm: Point,
     pub outline: Polygon,
     /// The solid: the outline minus the holes, one part.
     pub solid: Region,
@@ -218,6 +220,7 @@ pub fn panel(pattern: &Pattern, options: &PanelOptions) -> Result<Panel, PanelEr
     }
     let mesh = extrude(&solid, options.thickness_mm)?;
     Ok(Panel {
+        size_mm: size,
         outline,
         solid,
         holes,
@@ -233,7 +236,7 @@ const PREVIEW_PX: f64 = 1000.0;
 
 impl Panel {
     pub fn size(&self) -> Point {
-        self.outline.bbox().max
+        self.size_mm
     }
 
     pub fn summary(&self) -> PanelSummary {
