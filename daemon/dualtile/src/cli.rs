@@ -50,6 +50,8 @@ pub enum Command {
     SimPrinter(crate::commands::sim_printer::SimPrinterArgs),
     /// Slice a mesh for an FDM printer: G-code and a PNG of a few layers.
     Slice(crate::commands::slice::SliceArgs),
+    /// Strength check of a shell (von Mises vs yield); `--optimize` thickens its wall until it holds.
+    Fem(crate::commands::fem::FemArgs),
 }
 
 #[derive(Debug, Subcommand)]
