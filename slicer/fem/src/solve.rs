@@ -314,8 +314,8 @@ pub fn solve(disc: &Discretization, material: &Elastic, bc: &NodalBc) -> Result<
     }
     let t1 = Instant::now();
     // faer's low-level API, so the factor's size (fill-in) can be reported. AMD on the scalar matrix: orderings of
-    // our own on the node graph were measured against it on the bench's shells (README, FEM section) and lost or
-    // tied, so the maintained one stays.
+    // our own (node-graph AMD, geometric nested dissection) were measured against it on the bench's shells (README,
+    // FEM section); none was better on both the one- and two-layer shells, so the maintained one stays.
     let solver_err = |what: &str, e: &dyn std::fmt::Debug| FemError::Solver { detail: format!("{what}: {e:?}") };
     let symbolic_matrix =
         SymbolicSparseColMat::<u32>::new_checked(n, n, pattern.col_ptr.clone(), None, pattern.row_idx.clone());
