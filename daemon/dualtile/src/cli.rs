@@ -52,6 +52,8 @@ pub enum Command {
     Slice(crate::commands::slice::SliceArgs),
     /// Make a tiling fabricable and extrude it into a flat panel: STL, 3MF, SVG and PNG.
     Panel(crate::commands::panel::PanelArgs),
+    /// Strength check of a shell (von Mises vs yield); `--optimize` thickens its wall until it holds.
+    Fem(crate::commands::fem::FemArgs),
 }
 
 #[derive(Debug, Subcommand)]

@@ -1,6 +1,7 @@
 //! One module per subcommand; each turns parsed arguments into library calls.
 mod client;
 pub mod panel;
+pub mod fem;
 mod profiles;
 mod run;
 mod serve;
@@ -30,5 +31,6 @@ pub fn run(command: Command) -> Result<(), Failure> {
         Command::SimPrinter(args) => sim_printer::run(&args),
         Command::Slice(args) => slice::run(&args),
         Command::Panel(args) => panel::run(&args),
+        Command::Fem(args) => fem::run(&args),
     }
 }
