@@ -50,6 +50,8 @@ pub enum Command {
     SimPrinter(crate::commands::sim_printer::SimPrinterArgs),
     /// Slice a mesh for an FDM printer: G-code and a PNG of a few layers.
     Slice(crate::commands::slice::SliceArgs),
+    /// Cut a tiling from one sheet as two interlocking pieces: cut.svg, cut.dxf, laser.json, preview.png.
+    Laser(crate::commands::laser::LaserArgs),
 }
 
 #[derive(Debug, Subcommand)]

@@ -1,5 +1,6 @@
 //! One module per subcommand; each turns parsed arguments into library calls.
 mod client;
+pub mod laser;
 mod profiles;
 mod run;
 mod serve;
@@ -28,5 +29,6 @@ pub fn run(command: Command) -> Result<(), Failure> {
         Command::Stream(args) => stream::run(&args),
         Command::SimPrinter(args) => sim_printer::run(&args),
         Command::Slice(args) => slice::run(&args),
+        Command::Laser(args) => laser::run(&args),
     }
 }

@@ -1,0 +1,156 @@
+//! From the written files alone: the sheet minus kerf-wide cuts along every
+//! path in cut.dxf falls apart into exactly two pieces, one holding every
+//! solid tile and one every hollow tile, and every tiling vertex is bridged by
+//! material at least the minimum bridge width across.
+mod common;
+
+use common::raster::{Pieces, components, read_dxf};
+use dualtile_geom::Point;
+use dualtile_laser::LaserOptions;
+use dualtile_tiling::TileKind;
+
+struct Case {
+    pair: &'static str,
+    material: &'static str,
+    scale: f64,
+    sheet: [f64; 2],
+    kerf: Option<f64>,
+}
+
+fn check(case: &Case, px_per_mm: f64) {
+    let tiling = common::tiling(case.pair);
+    let options =
+        LaserOptions::default().with_scale(case.scale).with_sheet(case.sheet[0], case.sheet[1]).with_kerf(case.kerf);
+    let job = common::plan(&tiling, case.material, &options).expect("plans");
+    let dir = tempfile::tempdir().unwrap();
+    job.write(dir.path()).unwrap();
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("laser.json")).unwrap()).unwrap();
+    let [w, h] = case.sheet;
+    let kerf = report["kerf_mm"].as_f64().unwrap();
+    let bridge = report["bridge_width_mm"].as_f64().unwrap();
+    let frame = options.frame_mm;
+    let (_, paths) = read_dxf(&dir.path().join("cut.dxf"));
+    let pieces = Pieces::cut(w, h, kerf, &paths, px_per_mm);
+
+    let solid = pieces.label_at(Point::new(w / 2.0, frame / 2.0), h);
+    let hollow = pieces.label_at(Point::new(w / 2.0, h - frame / 2.0), h);
+    assert!(solid != 0 && hollow != 0 && solid != hollow, "{}: frames are not two pieces", case.pair);
+    // Pixels the raster leaves where two strokes meet at an angle are not
+    // parts: anything under 0.01 mm² (a few pixels) is raster noise.
+    let speck = (0.1 * px_per_mm).powi(2).ceil() as usize;
+    let parts = pieces.sizes.iter().filter(|&&s| s > speck).count();
+    assert_eq!(parts, 2, "{}: {parts} pieces (pixel sizes {:?})", case.pair, pieces.sizes);
+    assert_eq!(report["piece_count"], 2);
+
+    // Kinds: a deep point of every tile well inside the frames lies in its kind's piece.
+    let placement = common::placement(&report);
+    let (tiles, vertices) = common::placed_tiles(&tiling, placement, w, h);
+    let margin = frame + 3.0 * bridge + 1.0;
+    let inner = |p: Point| p.x > margin && p.x < w - margin && p.y > margin && p.y < h - margin;
+    let clearance = pieces.clearance();
+    let deep = |poly: &dualtile_geom::Polygon| {
+        let b = poly.bbox();
+        let mut best: Option<(f64, Point)> = None;
+        let step = 0.25;
+        let mut y = b.min.y;
+        while y < b.max.y {
+            let mut x = b.min.x;
+            while x < b.max.x {
+                let p = Point::new(x, y);
+                if poly.contains(p) {
+                    if let Some(i) = pieces.pixel(p, h) {
+                        if best.is_none_or(|(c, _)| clearance[i] > c) {
+                            best = Some((clearance[i], p));
+                        }
+                    }
+                }
+                x += step;
+            }
+            y += step;
+        }
+        best.map(|(_, p)| p)
+    };
+    let mut checked = [0, 0];
+    let mut samples = Vec::new();
+    for (kind, poly) in &tiles {
+        let b = poly.bbox();
+        if !(inner(b.min) && inner(b.max)) {
+            samples.push(None);
+            continue;
+        }
+        let p = deep(poly).expect("a tile has an inside");
+        let want = if *kind == TileKind::Solid { solid } else { hollow };
+        assert_eq!(pieces.label_at(p, h), want, "{}: a {kind:?} tile at {p} is in the wrong piece", case.pair);
+        checked[usize::from(*kind == TileKind::Hollow)] += 1;
+        samples.push(Some(p));
+    }
+    assert!(checked[0] > 0 && checked[1] > 0, "{}: no tile checked inside the frames: {checked:?}", case.pair);
+
+    // Bridges: material at least `bridge` across through every inner vertex,
+    // and a disc that wide can travel from the vertex into both tiles it joins.
+    let need_px = bridge / 2.0 * px_per_mm - 1.5;
+    let eroded: Vec<bool> = clearance.iter().map(|&c| c >= need_px).collect();
+    let (core, _, _) = components(&eroded, pieces.width, pieces.height);
+    let mut bridged = 0;
+    for v in vertices.iter().copied().filter(|v| inner(*v)) {
+        // Only where all four tiles lie inside the frames does a bridge
+        // have to be there (tiles reaching a frame join it whole).
+        let around: Vec<usize> =
+            (0..tiles.len()).filter(|&t| tiles[t].1.points().iter().any(|p| p.distance(v) < 1e-3)).collect();
+        if around.len() != 4 || around.iter().any(|&t| samples[t].is_none()) {
+            continue;
+        }
+        let i = pieces.pixel(v, h).unwrap();
+        assert!(
+            clearance[i] >= need_px,
+            "{}: the bridge at {v} is {:.2} mm wide, less than {bridge} mm",
+            case.pair,
+            2.0 * clearance[i] / px_per_mm
+        );
+        let kind = if pieces.label[i] == solid { TileKind::Solid } else { TileKind::Hollow };
+        for (t, (k, poly)) in tiles.iter().enumerate() {
+            let touches = poly.points().iter().any(|p| p.distance(v) < 1e-3);
+            if *k != kind || !touches {
+                continue;
+            }
+            if let Some(s) = samples[t] {
+                let j = pieces.pixel(s, h).unwrap();
+                if eroded[j] {
+                    assert_eq!(
+                        core[j], core[i],
+                        "{}: the bridge at {v} is narrower than {bridge} mm on its way to a tile",
+                        case.pair
+                    );
+                }
+            }
+        }
+        bridged += 1;
+    }
+    assert!(bridged > 0, "{}: no vertex inside the frames", case.pair);
+    let reported = report["min_bridge_width_mm"].as_f64().unwrap();
+    assert!(reported >= bridge - 1e-3, "{}: reported narrowest bridge {reported} < {bridge}", case.pair);
+}
+
+#[test]
+fn camel_dog_plywood_two_pieces() {
+    check(&Case { pair: "camel-dog", material: "plywood-3mm", scale: 0.4, sheet: [160.0, 120.0], kerf: None }, 20.0);
+}
+
+#[test]
+fn fish_bird_acrylic_wide_kerf_two_pieces() {
+    check(
+        &Case { pair: "fish-bird", material: "acrylic-3mm", scale: 0.4, sheet: [150.0, 130.0], kerf: Some(0.4) },
+        20.0,
+    );
+}
+
+#[test]
+#[ignore = "every fixture pair at a fine raster; CI runs it in release"]
+fn every_pair_two_pieces() {
+    for pair in common::PAIRS {
+        for (material, kerf) in [("plywood-3mm", None), ("acrylic-3mm", Some(0.5))] {
+            check(&Case { pair, material, scale: 0.45, sheet: [240.0, 180.0], kerf }, 25.0);
+        }
+    }
+}
