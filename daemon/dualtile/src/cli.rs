@@ -54,6 +54,8 @@ pub enum Command {
     Panel(crate::commands::panel::PanelArgs),
     /// Strength check of a shell (von Mises vs yield); `--optimize` thickens its wall until it holds.
     Fem(crate::commands::fem::FemArgs),
+    /// Cut a tiling from one sheet as two interlocking pieces: cut.svg, cut.dxf, laser.json, preview.png.
+    Laser(crate::commands::laser::LaserArgs),
 }
 
 #[derive(Debug, Subcommand)]

@@ -2,6 +2,7 @@
 mod client;
 pub mod panel;
 pub mod fem;
+pub mod laser;
 mod profiles;
 mod run;
 mod serve;
@@ -32,5 +33,6 @@ pub fn run(command: Command) -> Result<(), Failure> {
         Command::Slice(args) => slice::run(&args),
         Command::Panel(args) => panel::run(&args),
         Command::Fem(args) => fem::run(&args),
+        Command::Laser(args) => laser::run(&args),
     }
 }
