@@ -1,0 +1,460 @@
+//! Cut-out: the pattern's holes subtracted from the surface in the parameter plane (i_overlay, on geom's grid),
+//! the rest re-triangulated by a refined constrained Delaunay triangulation (spade) and mapped back to 3D through
+//! the original triangles (barycentric).
+//!
+//! A hole is cut only where the map is faithful: every face under it (and within `margin_mm` of it) stretches
+//! the plane by at least `min_stretch` and no more anisotropically than `max_anisotropy`. Elsewhere (a sphere's
+//! polar caps, a rim) the surface stays solid, and the dropped holes are counted in the report.
+use std::collections::{HashMap, HashSet};
+
+use dualtile_geom::{BoundingBox, PeriodicPattern, Point, Polygon, Region};
+use dualtile_mesh::{Mesh, Vec3};
+use serde::Serialize;
+use spade::{AngleLimit, ConstrainedDelaunayTriangulation, Point2, RefinementParameters, Triangulation};
+
+use crate::ShellError;
+use crate::surface::{FaceStretch, Locator, MappedSurface};
+
+/// Points within this of a wrapping map's seam lines are on them (two grid steps of geom's boolean grid).
+const SEAM_SNAP_MM: f64 = 2.0e-4;
+/// Seam crossings closer than this along the seam are one point (holes' periodic copies cross the two seam
+/// lines at the same place up to the boolean grid's rounding).
+const SEAM_MERGE_MM: f64 = 0.02;
+/// Ring points closer than this to the previous one are dropped before triangulating: they can only make slivers,
+/// and 20 µm is far below what any printer resolves.
+const MIN_SEGMENT_MM: f64 = 0.02;
+
+/// Options of [`cut`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[non_exhaustive]
+pub struct CutOptions {
+    /// Longest triangle edge of the re-triangulated surface in the plane (mm). Default 2.
+    pub edge_mm: f64,
+    /// Holes need every face under them to stretch the plane by at least this much. Default 0.55.
+    pub min_stretch: f64,
+    /// ... and by at most this ratio between directions. Default 1.35.
+    pub max_anisotropy: f64,
+    /// Solid kept between a hole and the surface's boundary or an uncut zone (mm). Default 1.
+    pub margin_mm: f64,
+}
+
+impl Default for CutOptions {
+    fn default() -> Self {
+        Self { edge_mm: 2.0, min_stretch: 0.55, max_anisotropy: 1.35, margin_mm: 1.0 }
+    }
+}
+
+/// The surface after the cut, in 3D, with what the cut did.
+#[derive(Debug, Clone)]
+pub struct CutSurface {
+    /// The mid-surface: counter-clockwise seen from outside, seams of a wrapping map closed.
+    pub mesh: Mesh,
+    /// Hole instances cut (each counted once around a wrapping map).
+    pub holes_cut: usize,
+    /// Holes of the pattern over the surface that were left solid (too stretched, or too near a boundary).
+    pub holes_dropped: usize,
+    /// The holes cut, in the parameter plane (one copy each).
+    pub holes_uv: Vec<Polygon>,
+    /// Boundary loops of the cut surface (holes plus the surface's own).
+    pub boundary_loops: usize,
+}
+
+/// Which holes of `pattern` the surface can take.
+#[derive(Debug)]
+pub struct HoleChoice {
+    pub accepted: Vec<Polygon>,
+    /// Accepted holes counted once (a wrapping map sees each hole near the seam twice).
+    pub unique: usize,
+    pub dropped: usize,
+}
+
+struct Judge<'a> {
+    surface: &'a MappedSurface,
+    locator: Locator<'a>,
+    stretch: Vec<FaceStretch>,
+    options: &'a CutOptions,
+}
+
+impl<'a> Judge<'a> {
+    fn new(surface: &'a MappedSurface, options: &'a CutOptions) -> Self {
+        Self { surface, locator: Locator::new(surface), stretch: surface.stretch(), options }
+    }
+
+    fn wrap(&self, p: Point) -> Point {
+        match self.surface.u_period {
+            Some(period) => Point::new(p.x.rem_euclid(period), p.y),
+            None => p,
+        }
+    }
+
+    fn faithful(&self, p: Point) -> bool {
+        let Some((face, _)) = self.locator.locate(self.wrap(p), 1e-9) else { return false };
+        let s = self.stretch[face];
+        s.sigma_min >= self.options.min_stretch && s.sigma_max <= self.options.max_anisotropy * s.sigma_min
+    }
+
+    fn accepts(&self, hole: &Polygon) -> bool {
+        let m = self.options.margin_mm;
+        let ring: Vec<Point> = hole.points().to_vec();
+        let diagonal = std::f64::consts::FRAC_1_SQRT_2;
+        let directions = [
+            Point::X,
+            Point::Y,
+            -Point::X,
+            -Point::Y,
+            Point::new(diagonal, diagonal),
+            Point::new(-diagonal, diagonal),
+            Point::new(diagonal, -diagonal),
+            Point::new(-diagonal, -diagonal),
+        ];
+        ring.iter().all(|&p| self.faithful(p))
+            && ring.iter().all(|&p| directions.iter().all(|&d| self.faithful(p + d * m)))
+            && self.faithful(hole.centroid())
+    }
+
+    fn choose(&self, pattern: &PeriodicPattern) -> HoleChoice {
+        let bbox = BoundingBox::from_points(&self.surface.uv.iter().map(|p| Point::from_array(*p)).collect::<Vec<_>>());
+        let mut accepted = Vec::new();
+        let (mut unique, mut dropped) = (0, 0);
+        for hole in pattern.instances_within(bbox) {
+            let c = hole.centroid();
+            let counted = match self.surface.u_period {
+                Some(period) => (0.0..period).contains(&c.x),
+                None => true,
+            };
+            if self.accepts(&hole) {
+                unique += usize::from(counted);
+                accepted.push(hole);
+            } else if counted && bbox.contains(c) {
+                dropped += 1;
+            }
+        }
+        HoleChoice { accepted, unique, dropped }
+    }
+}
+
+/// The holes of `pattern` that [`cut`] would cut, without cutting: for choosing a scale by tile count.
+pub fn choose_holes(surface: &MappedSurface, pattern: &PeriodicPattern, options: &CutOptions) -> HoleChoice {
+    Judge::new(surface, options).choose(pattern)
+}
+
+/// Faces of the map where holes may go, and their total area in the plane.
+pub fn faithful_area(surface: &MappedSurface, options: &CutOptions) -> f64 {
+    surface
+        .stretch()
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.sigma_min >= options.min_stretch && s.sigma_max <= options.max_anisotropy * s.sigma_min)
+        .map(|(t, _)| surface.uv_signed_area(t))
+        .sum()
+}
+
+/// Subtracts the holes, re-triangulates and maps back to 3D.
+pub fn cut(surface: &MappedSurface, pattern: &PeriodicPattern, options: &CutOptions) -> Result<CutSurface, ShellError> {
+    surface.validate()?;
+    if !(options.edge_mm.is_finite() && options.edge_mm > 0.0) {
+        return Err(ShellError::Options(format!("edge_mm must be positive, got {}", options.edge_mm)));
+    }
+    let judge = Judge::new(surface, options);
+    let choice = judge.choose(pattern);
+    let domain = Region::from_even_odd(&boundary_rings(surface)?);
+    let holes = Region::union_of(&choice.accepted);
+    let remaining = domain.difference(&holes);
+    if remaining.is_empty() {
+        return Err(ShellError::Pattern("the holes cover the whole surface".into()));
+    }
+    let mut rings: Vec<Vec<Point>> = remaining.rings().map(|r| drop_close_points(r.points())).collect();
+    rings.retain(|r| r.len() >= 3);
+    if let Some(period) = surface.u_period {
+        match_seams(&mut rings, period);
+    }
+    let rings: Vec<Vec<Point>> = rings.iter().map(|r| densify(r, options.edge_mm, surface.u_period)).collect();
+    let (points, mut triangles) = triangulate(&rings, options.edge_mm)?;
+    let mut points = points;
+    if let Some(period) = surface.u_period {
+        close_seam(&mut points, &mut triangles, period);
+    }
+    let mut vertices = Vec::with_capacity(points.len());
+    for p in &points {
+        let q = judge.wrap(*p);
+        let q = match surface.u_period {
+            // Keep the seam's right side on the right side: wrapping u = period gives 0, the same 3D point anyway.
+            Some(period) if (p.x - period).abs() < SEAM_SNAP_MM => Point::new(period, p.y),
+            _ => q,
+        };
+        let mapped = judge.locator.map(q, 1e-6).ok_or_else(|| {
+            ShellError::Internal(format!("re-triangulated point ({:.4}, {:.4}) is off the surface map", p.x, p.y))
+        })?;
+        vertices.push(mapped);
+    }
+    let mut mesh = Mesh { vertices, triangles };
+    // Seams of a wrapping map and poles (a row of map points on one 3D point) close here: the mapped copies agree
+    // to rounding, far below any distance between distinct vertices of the re-triangulation (≥ the grid step).
+    let scale = mesh.bounds().map_or(1.0, |b| b.size().max_element().max(1.0));
+    mesh.clean(1e-9 * scale);
+    let holes_uv: Vec<Polygon> = match surface.u_period {
+        Some(period) => choice.accepted.iter().filter(|h| (0.0..period).contains(&h.centroid().x)).cloned().collect(),
+        None => choice.accepted.clone(),
+    };
+    let boundary_loops = boundary_loop_count(&mesh);
+    Ok(CutSurface { mesh, holes_cut: choice.unique, holes_dropped: choice.dropped, holes_uv, boundary_loops })
+}
+
+/// The map's outline: its boundary edges chained into rings.
+fn boundary_rings(surface: &MappedSurface) -> Result<Vec<Polygon>, ShellError> {
+    let mut next: HashMap<u32, u32> = HashMap::new();
+    let mut directed: HashSet<(u32, u32)> = HashSet::new();
+    for t in &surface.mesh.triangles {
+        for k in 0..3 {
+            directed.insert((t[k], t[(k + 1) % 3]));
+        }
+    }
+    for &(a, b) in &directed {
+        if !directed.contains(&(b, a)) && next.insert(a, b).is_some() {
+            return Err(ShellError::Surface(format!("the map's boundary passes twice through vertex {a}")));
+        }
+    }
+    let mut rings = Vec::new();
+    let mut seen = HashSet::new();
+    let mut starts: Vec<u32> = next.keys().copied().collect();
+    starts.sort_unstable();
+    for start in starts {
+        if seen.contains(&start) {
+            continue;
+        }
+        let mut ring = Vec::new();
+        let mut v = start;
+        while seen.insert(v) {
+            ring.push(Point::from_array(surface.uv[v as usize]));
+            v = *next.get(&v).ok_or_else(|| ShellError::Surface(format!("the map's boundary stops at vertex {v}")))?;
+        }
+        if let Ok(p) = Polygon::new(ring) {
+            rings.push(p);
+        }
+    }
+    if rings.is_empty() {
+        return Err(ShellError::Surface("the map has no boundary: a closed surface must be cut open first".into()));
+    }
+    Ok(rings)
+}
+
+fn drop_close_points(ring: &[Point]) -> Vec<Point> {
+    let mut out: Vec<Point> = Vec::with_capacity(ring.len());
+    for &p in ring {
+        if out.last().is_none_or(|q| q.distance(p) >= MIN_SEGMENT_MM) {
+            out.push(p);
+        }
+    }
+    while out.len() > 1 && out[0].distance(out[out.len() - 1]) < MIN_SEGMENT_MM {
+        out.pop();
+    }
+    out
+}
+
+/// Makes the points on `u = 0` and on `u = period` the same set of v values, so the seam closes vertex to vertex.
+fn match_seams(rings: &mut [Vec<Point>], period: f64) {
+    let mut seam_v: Vec<f64> = Vec::new();
+    for p in rings.iter_mut().flatten() {
+        if p.x.abs() < SEAM_SNAP_MM {
+            p.x = 0.0;
+            seam_v.push(p.y);
+        } else if (p.x - period).abs() < SEAM_SNAP_MM {
+            p.x = period;
+            seam_v.push(p.y);
+        }
+    }
+    seam_v.sort_by(f64::total_cmp);
+    let mut merged: Vec<f64> = Vec::new();
+    for v in seam_v {
+        if merged.last().is_none_or(|&m| v - m > SEAM_MERGE_MM) {
+            merged.push(v);
+        }
+    }
+    let snap = |v: f64| {
+        let i = merged.partition_point(|&m| m < v);
+        [i.checked_sub(1), Some(i)]
+            .into_iter()
+            .flatten()
+            .filter_map(|k| merged.get(k))
+            .copied()
+            .min_by(|a, b| (a - v).abs().total_cmp(&(b - v).abs()))
+            .unwrap_or(v)
+    };
+    for ring in rings.iter_mut() {
+        for p in ring.iter_mut() {
+            if p.x == 0.0 || p.x == period {
+                p.y = snap(p.y);
+            }
+        }
+        let mut out = Vec::with_capacity(ring.len());
+        let n = ring.len();
+        for i in 0..n {
+            let (a, b) = (ring[i], ring[(i + 1) % n]);
+            out.push(a);
+            if a.x == b.x && (a.x == 0.0 || a.x == period) {
+                let (lo, hi) = (a.y.min(b.y), a.y.max(b.y));
+                let mut between: Vec<f64> = merged.iter().copied().filter(|&v| v > lo && v < hi).collect();
+                if b.y < a.y {
+                    between.reverse();
+                }
+                out.extend(between.into_iter().map(|v| Point::new(a.x, v)));
+            }
+        }
+        out.dedup();
+        *ring = out;
+    }
+}
+
+/// Splits every edge into pieces no longer than `edge`. Splits of seam edges depend only on their end points, so
+/// the two sides of a seam get the same points.
+fn densify(ring: &[Point], edge: f64, _period: Option<f64>) -> Vec<Point> {
+    let n = ring.len();
+    let mut out = Vec::with_capacity(n * 2);
+    for i in 0..n {
+        let (a, b) = (ring[i], ring[(i + 1) % n]);
+        out.push(a);
+        let pieces = (a.distance(b) / edge).ceil() as usize;
+        for k in 1..pieces {
+            // Interpolate from the lower end so both directions of the same segment give identical points.
+            let (lo, hi, t) = if (a.y, a.x) <= (b.y, b.x) {
+                (a, b, k as f64 / pieces as f64)
+            } else {
+                (b, a, (pieces - k) as f64 / pieces as f64)
+            };
+            out.push(lo + (hi - lo) * t);
+        }
+    }
+    out
+}
+
+/// Refined constrained Delaunay triangulation of the area inside `rings` (odd winding), triangles counter-clockwise.
+fn triangulate(rings: &[Vec<Point>], edge: f64) -> Result<(Vec<Point>, Vec<[u32; 3]>), ShellError> {
+    let mut cdt: ConstrainedDelaunayTriangulation<Point2<f64>> = ConstrainedDelaunayTriangulation::new();
+    let insert_error = |e: spade::InsertionError| ShellError::Internal(format!("triangulation: {e:?}"));
+    let mut boundary_points = 0;
+    for ring in rings {
+        let handles: Vec<_> =
+            ring.iter().map(|p| cdt.insert(Point2::new(p.x, p.y))).collect::<Result<_, _>>().map_err(insert_error)?;
+        boundary_points += handles.len();
+        for i in 0..handles.len() {
+            let (a, b) = (handles[i], handles[(i + 1) % handles.len()]);
+            if a != b {
+                cdt.add_constraint_and_split(a, b, |v| v);
+            }
+        }
+    }
+    let max_area = 3f64.sqrt() / 4.0 * edge * edge;
+    let area: f64 = rings.iter().map(|r| Polygon::from_points_unchecked(r.clone()).signed_area()).sum::<f64>().abs();
+    let budget = boundary_points * 4 + (area / max_area * 4.0) as usize + 1000;
+    let result = cdt.refine(
+        RefinementParameters::new()
+            .with_max_allowed_area(max_area)
+            .with_angle_limit(AngleLimit::from_deg(20.0))
+            .exclude_outer_faces(true)
+            .with_max_additional_vertices(budget),
+    );
+    let excluded: HashSet<usize> = result.excluded_faces.iter().map(spade::internals::FixedHandleImpl::index).collect();
+    let points: Vec<Point> = cdt.vertices().map(|v| Point::new(v.position().x, v.position().y)).collect();
+    let triangles = cdt
+        .inner_faces()
+        .filter(|f| !excluded.contains(&f.fix().index()))
+        .map(|f| f.vertices().map(|v| v.fix().index() as u32))
+        .collect();
+    Ok((points, triangles))
+}
+
+/// Refinement splits seam edges on one side and not the other: split the other side's edges at the same v, so
+/// both seam lines carry the same points. Splitting a boundary edge splits the one triangle on it.
+fn close_seam(points: &mut Vec<Point>, triangles: &mut Vec<[u32; 3]>, period: f64) {
+    let on = |p: Point, x: f64| p.x == x;
+    for (from, to) in [(0.0, period), (period, 0.0)] {
+        let mut directed: HashMap<(u32, u32), usize> = HashMap::new();
+        for (t, tri) in triangles.iter().enumerate() {
+            for k in 0..3 {
+                directed.insert((tri[k], tri[(k + 1) % 3]), t);
+            }
+        }
+        let boundary_on = |x: f64, directed: &HashMap<(u32, u32), usize>| -> Vec<(u32, u32)> {
+            directed
+                .keys()
+                .copied()
+                .filter(|&(a, b)| {
+                    !directed.contains_key(&(b, a)) && on(points[a as usize], x) && on(points[b as usize], x)
+                })
+                .collect()
+        };
+        let source: HashSet<u64> = boundary_on(from, &directed)
+            .iter()
+            .flat_map(|&(a, b)| [a, b])
+            .map(|v| points[v as usize].y.to_bits())
+            .collect();
+        let target_edges = boundary_on(to, &directed);
+        let present: HashSet<u64> =
+            target_edges.iter().flat_map(|&(a, b)| [a, b]).map(|v| points[v as usize].y.to_bits()).collect();
+        let mut missing: Vec<f64> = source.difference(&present).map(|&bits| f64::from_bits(bits)).collect();
+        missing.sort_by(f64::total_cmp);
+        let mut edges = target_edges;
+        for v in missing {
+            let Some(k) = edges.iter().position(|&(a, b)| {
+                let (ya, yb) = (points[a as usize].y, points[b as usize].y);
+                ya.min(yb) < v && v < ya.max(yb)
+            }) else {
+                continue;
+            };
+            let (a, b) = edges[k];
+            let t = directed[&(a, b)];
+            let tri = triangles[t];
+            let c = tri[(tri.iter().position(|&x| x == a).expect("edge of its face") + 2) % 3];
+            points.push(Point::new(to, v));
+            let p = (points.len() - 1) as u32;
+            triangles[t] = [a, p, c];
+            triangles.push([p, b, c]);
+            let new = triangles.len() - 1;
+            directed.remove(&(a, b));
+            directed.insert((a, p), t);
+            directed.insert((p, c), t);
+            directed.insert((p, b), new);
+            directed.insert((b, c), new);
+            directed.insert((c, p), new);
+            edges[k] = (a, p);
+            edges.push((p, b));
+        }
+    }
+}
+
+/// Boundary loops of a mesh (edges used once, chained).
+pub fn boundary_loop_count(mesh: &Mesh) -> usize {
+    let mut directed: HashSet<(u32, u32)> = HashSet::new();
+    for t in &mesh.triangles {
+        for k in 0..3 {
+            directed.insert((t[k], t[(k + 1) % 3]));
+        }
+    }
+    let open: Vec<(u32, u32)> = directed.iter().copied().filter(|&(a, b)| !directed.contains(&(b, a))).collect();
+    // Union-find over the open edges' vertices.
+    let mut parent: HashMap<u32, u32> = HashMap::new();
+    for &(a, b) in &open {
+        let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
+        if ra != rb {
+            parent.insert(ra, rb);
+        }
+    }
+    let vertices: Vec<u32> = parent.keys().copied().collect();
+    vertices.into_iter().map(|v| find(&mut parent, v)).collect::<HashSet<_>>().len()
+}
+
+fn find(parent: &mut HashMap<u32, u32>, v: u32) -> u32 {
+    let p = *parent.entry(v).or_insert(v);
+    if p == v {
+        return v;
+    }
+    let root = find(parent, p);
+    parent.insert(v, root);
+    root
+}
+
+/// 3D positions of points of the plane that lie where holes were cut (connector sites), on the surface.
+pub fn map_points(surface: &MappedSurface, points: &[Point], options: &CutOptions) -> Vec<Vec3> {
+    let judge = Judge::new(surface, options);
+    points.iter().filter(|p| judge.faithful(**p)).filter_map(|p| judge.locator.map(judge.wrap(*p), 1e-9)).collect()
+}

@@ -1,0 +1,253 @@
+//! Dual tilings on 3D models (Liu et al. 2020 §4.3): a surface with a 2D map, the tiling's hollow tiles laid
+//! over the map and cut out, the rest re-meshed and mapped back to 3D, then thickened into one closed shell.
+//!
+//! Stages, each a function of its input and options:
+//! 1. a [`MappedSurface`]: a built-in surface of revolution with its exact, seamless map ([`Primitive`]), or (once
+//!    the parametrisation stage lands) a user's model, loaded and repaired by [`load_model`];
+//! 2. a [`Placement`] of the tiling in the map's plane, from a target tile count or a period, snapped so that the
+//!    pattern wraps around a surface of revolution with no seam;
+//! 3. the holes as a `PeriodicPattern` ([`pattern::hollow_islands`] until the connector stage's pattern lands),
+//!    cut by [`cut()`];
+//! 4. [`thicken()`] into a closed body; [`check`] verifies it.
+//!
+//! [`make_shell`] runs 2–4; [`Shell::write`] writes shell.stl, shell.3mf, shell.json, shell.png and
+//! midsurface.json.
+pub mod check;
+pub mod cut;
+mod model;
+pub mod output;
+pub mod pattern;
+pub mod placement;
+pub mod render;
+mod revolve;
+pub mod surface;
+pub mod thicken;
+
+use dualtile_geom::{BoundingBox, DAffine2, PeriodicPattern, Point};
+use dualtile_mesh::{Mesh, Vec3};
+use dualtile_tiling::Tiling;
+use serde::Serialize;
+
+pub use check::{BodyReport, body_report, min_thickness};
+pub use cut::{CutOptions, CutSurface, cut};
+pub use model::{ModelReport, load_model, repair};
+pub use output::{DistortionSummary, ShellReport};
+pub use placement::{Placement, Scale};
+pub use revolve::{POLE_FLOOR, Primitive, revolve};
+pub use surface::{FaceStretch, MappedSurface};
+pub use thicken::{Thickened, thicken};
+
+/// Why a shell could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum ShellError {
+    #[error("model: {0}")]
+    Model(String),
+    #[error("primitive {0}")]
+    Primitive(String),
+    #[error("surface map: {0}")]
+    Surface(String),
+    #[error("placement: {0}")]
+    Placement(String),
+    #[error("pattern: {0}")]
+    Pattern(String),
+    #[error("options: {0}")]
+    Options(String),
+    #[error("shell: {0}")]
+    Shell(String),
+    #[error("{path}: {source}")]
+    Io { path: String, source: std::io::Error },
+    #[error("internal: {0}")]
+    Internal(String),
+}
+
+/// Options of [`make_shell`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[non_exhaustive]
+pub struct ShellOptions {
+    /// Wall thickness (mm). Default 1.2 (Liu §4.3); the CLI takes it from the printer profile.
+    pub wall_mm: f64,
+    /// Width of the solid bridges between hollow tiles, where the map does not stretch (mm). Default 1.0.
+    pub connector_width_mm: f64,
+    /// How big the tiling is laid. Default: about 150 hollow tiles.
+    pub scale: Scale,
+    pub cut: CutOptions,
+    /// Side of each view in shell.png (px). Default 400.
+    pub render_px: u32,
+}
+
+impl Default for ShellOptions {
+    fn default() -> Self {
+        Self {
+            wall_mm: 1.2,
+            connector_width_mm: 1.0,
+            scale: Scale::Tiles(150),
+            cut: CutOptions::default(),
+            render_px: 400,
+        }
+    }
+}
+
+impl ShellOptions {
+    fn validate(&self) -> Result<(), ShellError> {
+        let positive = |name: &str, v: f64, max: f64| {
+            if v.is_finite() && v > 0.0 && v <= max {
+                Ok(())
+            } else {
+                Err(ShellError::Options(format!("{name} must be in (0, {max}], got {v}")))
+            }
+        };
+        positive("wall_mm", self.wall_mm, 50.0)?;
+        positive("connector_width_mm", self.connector_width_mm, 50.0)?;
+        positive("cut.edge_mm", self.cut.edge_mm, 100.0)?;
+        match self.scale {
+            Scale::Tiles(0) => Err(ShellError::Options("the tile count must be at least 1".into())),
+            Scale::Tiles(n) if n > 20_000 => Err(ShellError::Options(format!("{n} tiles is more than 20000"))),
+            Scale::PeriodMm(p) => positive("period", p, 10_000.0),
+            Scale::Tiles(_) => Ok(()),
+        }
+    }
+}
+
+/// The shell and everything the later stages and the report need.
+#[derive(Debug, Clone)]
+pub struct Shell {
+    /// The closed, outward body.
+    pub mesh: Mesh,
+    /// The cut mid-surface the body was thickened from.
+    pub mid: Mesh,
+    /// Wall thickness per mid-surface vertex (mm).
+    pub thickness_mm: Vec<f64>,
+    /// Tiling vertices (connector sites) where holes were cut, on the mid-surface.
+    pub connectors: Vec<Vec3>,
+    pub report: ShellReport,
+}
+
+/// Lays `tiling` over `surface`, cuts its hollow tiles and thickens the rest into a shell.
+pub fn make_shell(surface: &MappedSurface, tiling: &Tiling, options: &ShellOptions) -> Result<Shell, ShellError> {
+    options.validate()?;
+    surface.validate()?;
+    let placement = choose_placement(surface, tiling, options)?;
+    let transform = placement.transform();
+    let pattern = pattern::hollow_islands(tiling, transform, options.connector_width_mm)?;
+    let sites = replicate(&pattern::connector_sites(tiling, transform), pattern.lattice, uv_bounds(surface));
+    shell_from_pattern(surface, &pattern, &sites, Some(placement), options)
+}
+
+/// The shell for holes given as a pattern already in the map's plane (e.g. the connector stage's fabricable
+/// pattern moved by [`pattern::transform_pattern`]); `connector_sites` are plane points reported in 3D.
+pub fn shell_from_pattern(
+    surface: &MappedSurface,
+    pattern: &PeriodicPattern,
+    connector_sites: &[Point],
+    placement: Option<Placement>,
+    options: &ShellOptions,
+) -> Result<Shell, ShellError> {
+    options.validate()?;
+    let cut = cut(surface, pattern, &options.cut)?;
+    let thickness = vec![options.wall_mm; cut.mesh.vertices.len()];
+    let thick = thicken(&cut.mesh, &thickness)?;
+    let connectors = cut::map_points(surface, connector_sites, &options.cut);
+    let body = body_report(&thick.mesh);
+    if !body.is_one_closed_outward_body() {
+        return Err(ShellError::Shell(format!("the thickened shell is not one closed outward body: {body:?}")));
+    }
+    let min_wall = min_thickness(&thick.mesh, 3.0 * options.wall_mm);
+    let report = ShellReport::new(surface, &cut, &thick, &body, min_wall, placement, options);
+    Ok(Shell { mesh: thick.mesh, mid: cut.mesh, thickness_mm: thickness, connectors, report })
+}
+
+fn uv_bounds(surface: &MappedSurface) -> BoundingBox {
+    BoundingBox::from_points(&surface.uv.iter().map(|p| Point::from_array(*p)).collect::<Vec<_>>())
+}
+
+/// Copies of `points` at every lattice translation that lands them in `window`.
+fn replicate(points: &[Point], lattice: [Point; 2], window: BoundingBox) -> Vec<Point> {
+    let [a, b] = lattice;
+    let det = a.perp_dot(b);
+    if det.abs() < 1e-12 || window.is_empty() {
+        return Vec::new();
+    }
+    let to_lattice = |p: Point| Point::new(p.perp_dot(b) / det, a.perp_dot(p) / det);
+    let corners =
+        [window.min, Point::new(window.max.x, window.min.y), window.max, Point::new(window.min.x, window.max.y)];
+    let mut out = Vec::new();
+    for &p in points {
+        let ls: Vec<Point> = corners.iter().map(|&c| to_lattice(c - p)).collect();
+        let lo = ls.iter().fold(Point::splat(f64::INFINITY), |m, c| m.min(*c)).floor();
+        let hi = ls.iter().fold(Point::splat(f64::NEG_INFINITY), |m, c| m.max(*c)).ceil();
+        for i in lo.x as i64..=hi.x as i64 {
+            for j in lo.y as i64..=hi.y as i64 {
+                let q = p + a * i as f64 + b * j as f64;
+                if window.contains(q) {
+                    out.push(q);
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The scale (and on a wrapping map, the rotation and wrap vector) that best meets `options.scale`.
+pub fn choose_placement(
+    surface: &MappedSurface,
+    tiling: &Tiling,
+    options: &ShellOptions,
+) -> Result<Placement, ShellError> {
+    let lattice = tiling.lattice();
+    let cell_area = lattice[0].perp_dot(lattice[1]).abs();
+    let hollows = pattern::hollows_per_period(tiling).max(1) as f64;
+    let faithful = cut::faithful_area(surface, &options.cut);
+    if faithful <= 0.0 {
+        return Err(ShellError::Placement("no part of the surface's map is faithful enough to cut holes in".into()));
+    }
+    let count = |p: &Placement| -> Result<usize, ShellError> {
+        let pattern = pattern::hollow_islands(tiling, p.transform(), options.connector_width_mm)?;
+        Ok(cut::choose_holes(surface, &pattern, &options.cut).unique)
+    };
+    let target_scale = match options.scale {
+        Scale::Tiles(n) => (faithful * hollows / (n as f64 * cell_area)).sqrt(),
+        Scale::PeriodMm(p) => p / lattice[0].length(),
+    };
+    match (surface.u_period, options.scale) {
+        (Some(period), Scale::PeriodMm(_)) => {
+            Ok(placement::wrapping_candidates(lattice, period, target_scale, 1.5)?[0])
+        }
+        (Some(period), Scale::Tiles(n)) => {
+            // Holes near rims and uncut zones are dropped, so the best count often sits at a slightly smaller
+            // scale than the area estimate: try the nearest few candidates and keep the closest count.
+            let candidates = placement::wrapping_candidates(lattice, period, target_scale * 0.9, 1.5)?;
+            // Within a tenth of the target, the least turned tiling wins (its shapes stand upright).
+            let mut scored = Vec::new();
+            for p in candidates.into_iter().take(14) {
+                scored.push((count(&p)?.abs_diff(n), p));
+            }
+            let close = |miss: usize| miss * 10 <= n.max(20);
+            let best = scored
+                .iter()
+                .filter(|(miss, _)| close(*miss))
+                .min_by(|a, b| a.1.rotation_deg.abs().total_cmp(&b.1.rotation_deg.abs()))
+                .or_else(|| scored.iter().min_by_key(|(miss, _)| *miss))
+                .expect("candidates are never empty");
+            Ok(best.1)
+        }
+        (None, Scale::PeriodMm(_)) => {
+            Ok(Placement { scale: target_scale, rotation_deg: 0.0, wrap: [0, 0], repeats_around: 0 })
+        }
+        (None, Scale::Tiles(n)) => {
+            let mut p = Placement { scale: target_scale, rotation_deg: 0.0, wrap: [0, 0], repeats_around: 0 };
+            for _ in 0..4 {
+                let got = count(&p)?.max(1);
+                if got.abs_diff(n) * 20 <= n {
+                    break;
+                }
+                p.scale *= (got as f64 / n as f64).sqrt();
+            }
+            Ok(p)
+        }
+    }
+}
+
+/// The similarity of a placement, for callers that move their own pattern with it.
+pub fn placement_transform(p: &Placement) -> DAffine2 {
+    p.transform()
+}
