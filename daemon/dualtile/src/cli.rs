@@ -50,6 +50,8 @@ pub enum Command {
     SimPrinter(crate::commands::sim_printer::SimPrinterArgs),
     /// Slice a mesh for an FDM printer: G-code and a PNG of a few layers.
     Slice(crate::commands::slice::SliceArgs),
+    /// Lay a tiling over a model or primitive, cut its hollow tiles and make a closed printable shell.
+    Shell(crate::commands::shell::ShellArgs),
 }
 
 #[derive(Debug, Subcommand)]

@@ -1,1 +1,31 @@
-fn main() {}
+//! Time from tiling + model to written shell for the sphere (100 mm, about 150 hollow tiles, 1.2 mm wall,
+//! 2 mm re-mesh edges): `cargo bench -p dualtile-shell`. Target: under 5 s on the 2-core build machine.
+use std::path::Path;
+use std::time::Instant;
+
+use dualtile_shell::{Primitive, Scale, ShellOptions, make_shell};
+use dualtile_tiling::Tiling;
+
+fn main() {
+    let tiling = Tiling::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/camel-dog.tiling.json"))
+        .expect("the fixture tiling reads");
+    let mut options = ShellOptions::default();
+    options.scale = Scale::Tiles(150);
+    let out = tempfile::tempdir().expect("a temporary folder");
+    let mut times = Vec::new();
+    for run in 0..3 {
+        let start = Instant::now();
+        let surface = Primitive::parse("sphere:100").expect("a valid primitive").surface(options.cut.edge_mm);
+        let shell = make_shell(&surface, &tiling, &options).expect("the sphere shell");
+        shell.write(out.path(), options.render_px).expect("files written");
+        let seconds = start.elapsed().as_secs_f64();
+        times.push(seconds);
+        let r = &shell.report;
+        println!(
+            "run {run}: {seconds:.2} s  tiles {} (left solid {})  volume {:.1} cm³  {} triangles  thinnest wall {:.3} mm",
+            r.tiles_cut, r.tiles_left_solid, r.volume_cm3, r.body.triangles, r.min_wall_mm
+        );
+    }
+    times.sort_by(f64::total_cmp);
+    println!("sphere:100, 150 tiles, tiling + model -> written shell: median {:.2} s (target < 5 s)", times[1]);
+}

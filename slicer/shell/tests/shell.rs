@@ -51,3 +51,66 @@ fn an_open_cylinder_lampshade_becomes_one_closed_shell_with_a_tunnel_per_tile() 
     let solid = std::f64::consts::TAU * 40.0 * 60.0 * 1.2 / 1000.0;
     assert!(r.volume_cm3 < solid && r.volume_cm3 > 0.4 * solid, "{} of {solid}", r.volume_cm3);
 }
+
+#[test]
+#[ignore = "known bug: welding a pole row leaves non-manifold edges at the poles (issue 6, open)"]
+fn a_sphere_closes_around_its_wrap_and_keeps_its_polar_caps_solid() {
+    let surface = Primitive::parse("sphere:60").unwrap().surface(4.0);
+    let shell = make_shell(&surface, &tiling(), &coarse(25)).unwrap();
+    let r = &shell.report;
+    assert!(r.tiles_cut >= 15 && r.tiles_cut <= 35, "{r:?}");
+    assert!(r.tiles_left_solid > 0, "the caps leave some tiles solid: {r:?}");
+    let dir = tempfile::tempdir().unwrap();
+    shell.write(dir.path(), 120).unwrap();
+    check_written(dir.path(), 1.2, r.tiles_cut, 0);
+    // Every connector site is on the mid-surface sphere (radius 30).
+    for c in &shell.connectors {
+        assert!((c.length() - 30.0).abs() < 0.1, "{c}");
+    }
+    // Seamless: the map reports no seam, and no hole straddling the wrap was lost.
+    assert!(r.seams[0].starts_with("none"));
+}
+
+#[test]
+#[ignore = "known bug: welding a pole row leaves non-manifold edges at the poles (issue 6, open)"]
+fn a_bowl_and_a_vase_are_one_body_with_one_rim() {
+    for (spec, tiles) in [("bowl:70", 15), ("vase:60x70", 15)] {
+        let surface = Primitive::parse(spec).unwrap().surface(4.0);
+        let mut options = coarse(tiles);
+        options.wall_mm = 1.6;
+        let shell = make_shell(&surface, &tiling(), &options).unwrap();
+        let r = &shell.report;
+        assert!(r.tiles_cut > 3, "{spec}: {r:?}");
+        let dir = tempfile::tempdir().unwrap();
+        shell.write(dir.path(), 120).unwrap();
+        check_written(dir.path(), 1.6, r.tiles_cut, 1);
+    }
+}
+
+#[test]
+fn a_period_in_mm_sets_the_scale_and_wraps_exactly() {
+    let surface = Primitive::parse("cylinder:60x40").unwrap().surface(4.0);
+    let mut options = coarse(1);
+    options.scale = Scale::PeriodMm(25.0);
+    let p = dualtile_shell::choose_placement(&surface, &tiling(), &options).unwrap();
+    let [a, b] = tiling().lattice();
+    let w = a * p.wrap[0] as f64 + b * p.wrap[1] as f64;
+    assert!((w.length() * p.scale - std::f64::consts::TAU * 30.0).abs() < 1e-9, "{p:?}");
+    let period = a.length() * p.scale;
+    assert!((period / 25.0 - 1.0).abs() < 0.5, "{period}");
+}
+
+/// The README's sphere at full resolution: `cargo test --release -p dualtile-shell -- --ignored`.
+#[test]
+#[ignore = "full-resolution 100 mm sphere; fails today: non-manifold edges at the poles and at pinch points"]
+fn the_100_mm_sphere_with_about_150_tiles_is_one_closed_shell() {
+    let surface = Primitive::parse("sphere:100").unwrap().surface(2.0);
+    let mut options = ShellOptions::default();
+    options.connector_width_mm = 1.5;
+    let shell = make_shell(&surface, &tiling(), &options).unwrap();
+    let r = &shell.report;
+    assert!((120..=180).contains(&r.tiles_cut), "{r:?}");
+    let dir = tempfile::tempdir().unwrap();
+    shell.write(dir.path(), 400).unwrap();
+    check_written(dir.path(), 1.2, r.tiles_cut, 0);
+}

@@ -3,6 +3,7 @@ mod client;
 mod profiles;
 mod run;
 mod serve;
+pub mod shell;
 pub mod sim_printer;
 pub mod slice;
 mod slice_sla;
@@ -28,5 +29,6 @@ pub fn run(command: Command) -> Result<(), Failure> {
         Command::Stream(args) => stream::run(&args),
         Command::SimPrinter(args) => sim_printer::run(&args),
         Command::Slice(args) => slice::run(&args),
+        Command::Shell(args) => shell::run(&args),
     }
 }

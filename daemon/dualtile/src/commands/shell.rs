@@ -1,0 +1,93 @@
+//! `dualtile shell`: a tiling laid over a model or a built-in primitive, hollow tiles cut, a closed shell out.
+use std::path::PathBuf;
+
+use clap::Args;
+use dualtile_shell::{Primitive, Scale, ShellOptions, load_model, make_shell};
+use dualtile_tiling::Tiling;
+
+use crate::failure::Failure;
+
+#[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("surface").required(true).args(["model", "primitive"])))]
+pub struct ShellArgs {
+    /// The tiling (tiling.json from `dualtile tile`).
+    #[arg(long)]
+    pub tiling: PathBuf,
+    /// A model to texture: .obj, .stl or .3mf.
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// A built-in surface, size in mm after the colon: sphere:100, cylinder:80x120 (open lampshade),
+    /// bowl:100 or bowl:100x30 (diameter x depth), vase:80x150.
+    #[arg(long)]
+    pub primitive: Option<String>,
+    /// Printer profile: wall thickness and connector width come from its [fabrication] section.
+    #[arg(long)]
+    pub profile: String,
+    /// About this many hollow tiles cut through the wall.
+    #[arg(long, conflicts_with = "period", value_parser = clap::value_parser!(u32).range(1..=20000))]
+    pub tiles: Option<u32>,
+    /// Length of the tiling's first lattice vector on the surface (mm), instead of --tiles.
+    #[arg(long)]
+    pub period: Option<f64>,
+    /// Wall thickness (mm) instead of the profile's.
+    #[arg(long)]
+    pub wall: Option<f64>,
+    /// Where a closed model's seam goes: bottom, top, +x, -x, +y, -y (models only; primitives wrap seamlessly).
+    #[arg(long, default_value = "bottom")]
+    pub seam: String,
+    /// Longest triangle edge of the re-meshed surface (mm).
+    #[arg(long, default_value_t = 2.0)]
+    pub edge: f64,
+    /// Folder for shell.stl, shell.3mf, shell.json, shell.png and midsurface.json (created if missing).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Also load the profiles in this file or folder.
+    #[arg(long = "profiles")]
+    pub profiles_dir: Option<PathBuf>,
+}
+
+pub fn run(args: &ShellArgs) -> Result<(), Failure> {
+    let set = super::profiles::load(args.profiles_dir.as_deref())?;
+    let printer = &set.printer(&args.profile).map_err(Failure::user)?.profile;
+    let fabrication = printer.fabrication();
+    let tiling = Tiling::read(&args.tiling).map_err(Failure::user)?;
+    let mut options = ShellOptions::default();
+    options.wall_mm = args.wall.unwrap_or(fabrication.wall_thickness_mm);
+    options.connector_width_mm = fabrication.connector_width_mm;
+    options.scale = match (args.tiles, args.period) {
+        (_, Some(period)) => Scale::PeriodMm(period),
+        (Some(n), None) => Scale::Tiles(n as usize),
+        (None, None) => Scale::Tiles(150),
+    };
+    options.cut.edge_mm = args.edge;
+    let surface = match (&args.primitive, &args.model) {
+        (Some(spec), _) => Primitive::parse(spec).map_err(Failure::user)?.surface(args.edge),
+        (None, Some(path)) => {
+            let (_mesh, report) = load_model(path).map_err(Failure::user)?;
+            tracing::info!(?report, seam = %args.seam, "model checked");
+            return Err(Failure::user(format!(
+                "{}: the model is readable ({} triangles after repair), but mapping an arbitrary model onto the \
+                 plane needs the parametrisation stage, which this build does not have yet; use --primitive",
+                path.display(),
+                report.triangles
+            )));
+        }
+        (None, None) => unreachable!("clap requires --model or --primitive"),
+    };
+    let shell = make_shell(&surface, &tiling, &options).map_err(Failure::user)?;
+    shell.write(&args.out, options.render_px).map_err(Failure::user)?;
+    let r = &shell.report;
+    println!(
+        "{} hollow tiles cut ({} left solid), volume {:.1} cm³, size {:.1} x {:.1} x {:.1} mm, thinnest wall {:.2} mm \
+         -> {}",
+        r.tiles_cut,
+        r.tiles_left_solid,
+        r.volume_cm3,
+        r.size_mm[0],
+        r.size_mm[1],
+        r.size_mm[2],
+        r.min_wall_mm,
+        args.out.display()
+    );
+    Ok(())
+}
