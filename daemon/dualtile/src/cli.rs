@@ -56,6 +56,8 @@ pub enum Command {
     Fem(crate::commands::fem::FemArgs),
     /// Cut a tiling from one sheet as two interlocking pieces: cut.svg, cut.dxf, laser.json, preview.png.
     Laser(crate::commands::laser::LaserArgs),
+    /// Lay a tiling over a model or primitive, cut its hollow tiles and make a closed printable shell.
+    Shell(crate::commands::shell::ShellArgs),
 }
 
 #[derive(Debug, Subcommand)]

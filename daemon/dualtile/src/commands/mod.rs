@@ -6,6 +6,7 @@ pub mod laser;
 mod profiles;
 mod run;
 mod serve;
+pub mod shell;
 pub mod sim_printer;
 pub mod slice;
 mod slice_sla;
@@ -34,5 +35,6 @@ pub fn run(command: Command) -> Result<(), Failure> {
         Command::Panel(args) => panel::run(&args),
         Command::Fem(args) => fem::run(&args),
         Command::Laser(args) => laser::run(&args),
+        Command::Shell(args) => shell::run(&args),
     }
 }
