@@ -15,7 +15,14 @@ pub enum Event {
     Progress {
         job: i64,
         printer: Option<String>,
+        /// Done share of the whole computation or print, 0 to 1.
         progress: f64,
+        /// While computing: the pipeline stage (`tiling`, `slice`, …).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        stage: Option<String>,
+        /// While computing: the done share of that stage.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        stage_progress: Option<f64>,
     },
     Printer {
         printer: PrinterStatus,

@@ -18,5 +18,5 @@ pub mod sim;
 pub mod upload;
 
 pub use config::{Config, PrinterConfig};
-pub use pipeline::{MissingStages, Pipeline};
+pub use pipeline::{Fabrication, Pipeline};
 pub use server::{Options, Running, ServeError, start};

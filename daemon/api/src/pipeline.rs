@@ -1,31 +1,37 @@
 //! The seam to the fabrication pipeline. Design jobs are computed by a
-//! [`Pipeline`] on a blocking thread. Until `slicer/pipeline` lands, the
-//! daemon uses [`MissingStages`], which fails every design job with a message
-//! that names the missing stage — never a made-up artifact.
+//! [`Pipeline`] on a blocking thread; the daemon's is [`Fabrication`], which
+//! is `slicer/pipeline` (the only way the daemon reaches the slicer stages).
+//! Tests plug in their own.
 use std::sync::atomic::AtomicBool;
 
-use dualtile_queue::{DesignSpec, TargetKind};
+use dualtile_pipeline::{Control, Inputs, Progress, SpecErrors};
+use dualtile_profiles::ProfileSet;
+use dualtile_queue::DesignSpec;
 
 /// The artifact a design job prints, when it prints.
-pub const PRINT_GCODE: &str = "print.gcode";
+pub use dualtile_pipeline::PRINT_GCODE;
+pub use dualtile_pipeline::Report;
 
 /// What a computed design job produced.
 #[derive(Debug, Default)]
 pub struct DesignOutput {
-    /// Files to store with the job (`print.gcode` among them when the job
-    /// is to be printed).
-    pub artifacts: Vec<(String, Vec<u8>)>,
+    /// Names of the files written to the job's folder (`print.gcode` among
+    /// them when there is something to print).
+    pub artifacts: Vec<String>,
     /// A one-line summary for the job's message.
     pub summary: String,
+    /// The model's size on the bed (x, y, z mm), when it is printed.
+    pub print_size_mm: Option<[f64; 3]>,
 }
 
 /// Everything a pipeline run gets besides the spec.
 pub struct RunContext<'a> {
-    /// The job's folder, holding its uploaded files.
+    /// The job's folder: its uploaded files are read from it and its
+    /// artifacts written to it (each atomically).
     pub job_dir: &'a std::path::Path,
     /// Set when the job is cancelled; a stage should stop soon after.
     pub cancelled: &'a AtomicBool,
-    pub progress: &'a (dyn Fn(f64) + Sync),
+    pub progress: &'a (dyn Fn(Progress) + Sync),
 }
 
 impl std::fmt::Debug for RunContext<'_> {
@@ -34,34 +40,43 @@ impl std::fmt::Debug for RunContext<'_> {
     }
 }
 
-pub trait Pipeline: Send + Sync + 'static {
+pub trait Pipeline: Send + Sync + std::fmt::Debug + 'static {
+    /// Refuse at submission what `run` cannot make (a target whose stages
+    /// this build lacks, bad stage options). Profiles are checked by the
+    /// daemon itself.
+    fn check(&self, _spec: &DesignSpec) -> Result<(), SpecErrors> {
+        Ok(())
+    }
+
     /// Compute a design job. Runs on a blocking thread; may take minutes.
     fn run(&self, spec: &DesignSpec, ctx: &RunContext<'_>) -> Result<DesignOutput, String>;
 }
 
-/// The pipeline of this build: no fabrication stage has landed in it yet.
-#[derive(Debug, Default, Clone, Copy)]
-pub struct MissingStages;
+/// The fabrication pipeline of this build, over a set of profiles.
+#[derive(Debug, Clone)]
+pub struct Fabrication {
+    profiles: ProfileSet,
+}
 
-impl Pipeline for MissingStages {
-    fn run(&self, spec: &DesignSpec, _ctx: &RunContext<'_>) -> Result<DesignOutput, String> {
-        let stages = match spec.target.kind {
-            TargetKind::Panel => "tiling, shell, slice",
-            TargetKind::Laser => "tiling, laser",
-            TargetKind::Shell => "tiling, shell, fem, slice",
-        };
-        Err(format!(
-            "this build of dualtile has no `tiling` stage yet, so design jobs cannot be computed \
-             (a `{}` job needs: {stages}); print jobs (a G-code file) work",
-            target_word(spec.target.kind)
-        ))
+impl Fabrication {
+    pub fn new(profiles: ProfileSet) -> Self {
+        Self { profiles }
     }
 }
 
-fn target_word(kind: TargetKind) -> &'static str {
-    match kind {
-        TargetKind::Panel => "panel",
-        TargetKind::Laser => "laser",
-        TargetKind::Shell => "shell",
+impl Pipeline for Fabrication {
+    fn check(&self, spec: &DesignSpec) -> Result<(), SpecErrors> {
+        dualtile_pipeline::validate(spec, &self.profiles)
+    }
+
+    fn run(&self, spec: &DesignSpec, ctx: &RunContext<'_>) -> Result<DesignOutput, String> {
+        let inputs = Inputs { files: ctx.job_dir, profiles: &self.profiles };
+        let control = Control::new(ctx.progress, ctx.cancelled);
+        let report = dualtile_pipeline::run(spec, &inputs, ctx.job_dir, control).map_err(|e| e.to_string())?;
+        Ok(DesignOutput {
+            summary: report.one_line(),
+            print_size_mm: report.print.as_ref().map(|p| p.size_mm),
+            artifacts: report.artifacts,
+        })
     }
 }

@@ -86,7 +86,7 @@ pub async fn accept(app: &App, caller: &Caller, spec: JobSpec, staged: Option<St
         return Err(ApiError::bad("printer", format!("no printer named `{printer}`; printers: {}", names.join(", "))));
     }
     if let JobSpec::Design(d) = &spec {
-        app.check_profiles(d)?;
+        app.check_design(d)?;
     }
     let files = staged.map(Staged::keep);
     let new = NewJob { spec, owner: caller.0.name.clone(), files: files.clone() };

@@ -11,6 +11,8 @@ use dualtile_queue::{Job, JobFilter, JobSpec, JobState, Store, StoreError};
 use tokio::sync::{Notify, Semaphore, broadcast, mpsc, watch};
 
 use crate::events::Event;
+use dualtile_pipeline::Progress;
+
 use crate::pipeline::{DesignOutput, PRINT_GCODE, Pipeline, RunContext};
 use crate::printer::{Command, Outcome, PrinterHandle, PrinterState, Report};
 
@@ -229,14 +231,35 @@ impl Scheduler {
         self.cancel_flags.insert(job.id, cancelled.clone());
         let pipeline = self.pipeline.clone();
         let done = self.computed_tx.clone();
-        let job_dir = self.shared.store.artifacts().job_dir(job.id);
+        let store = self.shared.store.clone();
+        let job_dir = store.artifacts().job_dir(job.id);
         let events = self.shared.events.clone();
         let id = job.id;
         tokio::spawn(async move {
             let result = tokio::task::spawn_blocking(move || {
-                let progress = move |p: f64| {
-                    let _ = events.send(Event::Progress { job: id, printer: None, progress: p });
+                // Every report goes to the event stream; the database gets
+                // one at each stage boundary and otherwise at most every
+                // PROGRESS_WRITE_EVERY (this is a blocking thread: the store
+                // may be called directly).
+                let last_write = std::sync::Mutex::new((None, Instant::now()));
+                let progress = move |p: Progress| {
+                    let _ = events.send(Event::Progress {
+                        job: id,
+                        printer: None,
+                        progress: p.overall,
+                        stage: Some(p.stage.as_str().to_owned()),
+                        stage_progress: Some(p.fraction),
+                    });
+                    let mut last = last_write.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+                    if last.0 != Some(p.stage) || last.1.elapsed() >= PROGRESS_WRITE_EVERY {
+                        *last = (Some(p.stage), Instant::now());
+                        let message = format!("computing: {}", p.stage);
+                        if let Err(e) = store.set_computing_progress(id, p.overall, &message) {
+                            tracing::warn!(job = id, "recording progress: {e}");
+                        }
+                    }
                 };
+                std::fs::create_dir_all(&job_dir).map_err(|e| format!("{}: {e}", job_dir.display()))?;
                 let ctx = RunContext { job_dir: &job_dir, cancelled: &cancelled, progress: &progress };
                 pipeline.run(&spec, &ctx)
             })
@@ -256,25 +279,15 @@ impl Scheduler {
                 return;
             }
         };
-        let wants_print = output.artifacts.iter().any(|(name, _)| name == PRINT_GCODE);
-        let summary = output.summary.clone();
-        let written = self
-            .shared
-            .db(move |s| {
-                for (name, bytes) in &output.artifacts {
-                    s.artifacts().write(id, name, bytes).map_err(|e| StoreError::User(e.to_string()))?;
-                }
-                s.get(id)
-            })
-            .await;
-        match written {
-            Err(e) => {
-                self.step(id, JobState::Failed, Change::message(format!("storing the results: {e}"))).await;
-            }
+        // The pipeline wrote its artifacts into the job's folder, each
+        // atomically, before it returned.
+        let has_gcode = output.artifacts.iter().any(|name| name == PRINT_GCODE);
+        match self.shared.db(move |s| s.get(id)).await {
+            Err(e) => tracing::error!(job = id, "reading a computed job: {e}"),
             Ok(job) => {
-                let print = matches!(&job.spec, JobSpec::Design(d) if d.print) && wants_print;
+                let print = matches!(&job.spec, JobSpec::Design(d) if d.print) && has_gcode;
                 let to = if print { JobState::Ready } else { JobState::Done };
-                let change = Change { message: Some(Some(summary)), progress: Some(1.0), ..Change::default() };
+                let change = Change { message: Some(Some(output.summary)), progress: Some(1.0), ..Change::default() };
                 self.step(id, to, change).await;
             }
         }
@@ -283,7 +296,13 @@ impl Scheduler {
     async fn on_report(&mut self, report: Report) {
         match report {
             Report::Progress { printer, job, progress } => {
-                let _ = self.shared.events.send(Event::Progress { job, printer: Some(printer), progress });
+                let _ = self.shared.events.send(Event::Progress {
+                    job,
+                    printer: Some(printer),
+                    progress,
+                    stage: None,
+                    stage_progress: None,
+                });
                 let due = self.progress_written.get(&job).is_none_or(|t| t.elapsed() >= PROGRESS_WRITE_EVERY);
                 if due {
                     self.progress_written.insert(job, Instant::now());

@@ -9,7 +9,7 @@ use axum::extract::DefaultBodyLimit;
 use axum::routing::{get, post};
 use dualtile_profiles::{Printer, ProfileSet};
 use dualtile_queue::store::Recovery;
-use dualtile_queue::{DesignSpec, Store, TargetKind};
+use dualtile_queue::{DesignSpec, Store};
 use tokio::sync::{Notify, broadcast, mpsc, watch};
 
 use crate::config::PrinterConfig;
@@ -53,6 +53,7 @@ pub struct App {
     pub shared: Arc<Shared>,
     pub data_dir: PathBuf,
     pub profiles: ProfileSet,
+    pub pipeline: Arc<dyn Pipeline>,
     /// Turns true when the daemon stops.
     pub stop: watch::Receiver<bool>,
 }
@@ -67,43 +68,11 @@ impl App {
             .map_err(ApiError::internal)
     }
 
-    /// A design job's profile and material must exist and suit its target.
-    pub fn check_profiles(&self, spec: &DesignSpec) -> Result<(), ApiError> {
-        let printer = self.profiles.printer(&spec.profile).map_err(|e| ApiError::bad("profile", e.to_string()))?;
-        let material = self.profiles.material(&spec.material).map_err(|e| ApiError::bad("material", e.to_string()))?;
-        let kind = printer.profile.kind();
-        let fits = match spec.target.kind {
-            TargetKind::Laser => kind == "laser",
-            TargetKind::Panel | TargetKind::Shell => kind == "fdm" || kind == "sla",
-        };
-        if !fits {
-            return Err(ApiError::bad(
-                "profile",
-                format!("`{}` is a {kind} profile; it cannot make this target", spec.profile),
-            ));
-        }
-        let wanted = match kind {
-            "fdm" => "filament",
-            "sla" => "resin",
-            _ => "sheet",
-        };
-        if material.profile.kind() != wanted {
-            return Err(ApiError::bad(
-                "material",
-                format!(
-                    "`{}` is a {} material; a {kind} profile needs {wanted}",
-                    spec.material,
-                    material.profile.kind()
-                ),
-            ));
-        }
-        if spec.print && kind != "fdm" {
-            return Err(ApiError::bad(
-                "print",
-                format!("only FDM jobs are printed by the daemon; `{}` is {kind}", spec.profile),
-            ));
-        }
-        Ok(())
+    /// A design job's profile and material must exist and suit its target,
+    /// and this build's pipeline must be able to make it.
+    pub fn check_design(&self, spec: &DesignSpec) -> Result<(), ApiError> {
+        spec.check_profiles(&self.profiles).map_err(ApiError::from)?;
+        self.pipeline.check(spec).map_err(ApiError::from)
     }
 }
 
@@ -177,10 +146,15 @@ pub async fn start(options: Options, pipeline: Arc<dyn Pipeline>) -> Result<Runn
     let (notices_tx, notices) = mpsc::channel(64);
     let shared = Arc::new(Shared { store, printers, events, wake: Notify::new(), notices: notices_tx });
     let (stop, stop_rx) = watch::channel(false);
-    let scheduler = Scheduler::new(shared.clone(), pipeline, options.workers, reports, notices);
+    let scheduler = Scheduler::new(shared.clone(), pipeline.clone(), options.workers, reports, notices);
     let scheduler = tokio::spawn(scheduler.run(stop_rx.clone()));
-    let app =
-        Arc::new(App { shared, data_dir: options.data_dir.clone(), profiles: options.profiles, stop: stop_rx.clone() });
+    let app = Arc::new(App {
+        shared,
+        data_dir: options.data_dir.clone(),
+        profiles: options.profiles,
+        pipeline,
+        stop: stop_rx.clone(),
+    });
     let router = router(app, options.max_upload_bytes);
     let listener = tokio::net::TcpListener::bind(options.listen)
         .await

@@ -1,15 +1,13 @@
 //! Keys, owners and admins; and the refusal to run open on a network.
 mod common;
 
-use std::sync::Arc;
-
 use common::{Daemon, gcode, options, sim, state};
-use dualtile_api::{MissingStages, ServeError};
+use dualtile_api::ServeError;
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn members_manage_their_own_jobs_and_admins_everything() {
     let mut keys = Vec::new();
-    let daemon = Daemon::start_with(vec![sim("sim", 2)], Arc::new(MissingStages), |data| {
+    let daemon = Daemon::start_with(vec![sim("sim", 2)], common::fabrication(), |data| {
         let store = dualtile_queue::Store::open_shared(data).unwrap();
         for (name, admin) in [("root", true), ("ann", false), ("bob", false)] {
             keys.push(store.add_user(name, admin).unwrap().secret);
@@ -55,7 +53,7 @@ async fn an_open_daemon_refuses_a_network_address() {
     let data = tempfile::tempdir().unwrap();
     let mut opts = options(data.path(), vec![sim("sim", 0)]);
     opts.listen = "0.0.0.0:0".parse().unwrap();
-    let err = dualtile_api::start(opts, Arc::new(MissingStages)).await.unwrap_err();
+    let err = dualtile_api::start(opts, common::fabrication()).await.unwrap_err();
     assert!(matches!(err, ServeError::OpenNonLoopback(_)), "{err}");
     assert!(err.to_string().contains("users add"), "{err}");
 }

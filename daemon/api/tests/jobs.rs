@@ -6,21 +6,26 @@ use std::time::{Duration, Instant};
 
 use common::{Daemon, commands, gcode, sim, state};
 use dualtile_api::pipeline::{DesignOutput, PRINT_GCODE, Pipeline, RunContext};
+use dualtile_pipeline::{Progress, Stage, TargetKind};
 use dualtile_queue::DesignSpec;
 use tokio_stream::StreamExt as _;
 
 /// A stand-in pipeline for the tests: makes a small G-code file from the
-/// spec, so the compute → print path can be exercised before the real
-/// stages land.
+/// spec, so the compute → print path is exercised apart from the slicer's
+/// speed (a real panel takes minutes in the dev profile).
+#[derive(Debug)]
 struct TestPipeline;
 
 impl Pipeline for TestPipeline {
     fn run(&self, spec: &DesignSpec, ctx: &RunContext<'_>) -> Result<DesignOutput, String> {
-        (ctx.progress)(0.5);
+        (ctx.progress)(Progress { stage: Stage::Slice, fraction: 0.5, overall: 0.5 });
         let text = format!("; {}\n{}", spec.name, gcode(20));
+        std::fs::write(ctx.job_dir.join(PRINT_GCODE), text).map_err(|e| e.to_string())?;
+        std::fs::write(ctx.job_dir.join("preview.svg"), "<svg/>").map_err(|e| e.to_string())?;
         Ok(DesignOutput {
-            artifacts: vec![(PRINT_GCODE.into(), text.into_bytes()), ("preview.svg".into(), b"<svg/>".to_vec())],
+            artifacts: vec![PRINT_GCODE.into(), "preview.svg".into()],
             summary: "test pipeline".into(),
+            print_size_mm: Some([10.0, 10.0, 1.0]),
         })
     }
 }
@@ -89,22 +94,88 @@ async fn a_design_job_is_computed_then_printed() {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn a_design_job_without_its_stages_fails_clearly_and_makes_nothing() {
+async fn a_target_whose_stages_are_missing_is_refused_at_submission_and_nothing_is_stored() {
     let daemon = Daemon::start(vec![sim("sim", 0)]).await;
+    for kind in [TargetKind::Panel, TargetKind::Laser, TargetKind::Shell] {
+        if dualtile_pipeline::targets::available(kind).is_ok() {
+            continue;
+        }
+        let target = match kind {
+            TargetKind::Shell => r#"{"kind": "shell", "primitive": {"shape": "sphere", "size_mm": [50, 50, 50]}}"#,
+            _ => &format!(r#"{{"kind": "{kind}"}}"#),
+        };
+        let (profile, material) =
+            if kind == TargetKind::Laser { ("generic-co2-40w", "plywood-3mm") } else { ("prusa-mk3s", "pla") };
+        let body = format!(
+            r#"{{"kind": "design", "name": "x", "shapes": ["camel", "dog"], "target": {target}, "profile": "{profile}", "material": "{material}"}}"#
+        );
+        let response = daemon
+            .http
+            .post(daemon.url("/api/jobs"))
+            .header("content-type", "application/json")
+            .body(body)
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(response.status(), 422, "{kind}");
+        let error: serde_json::Value = response.json().await.unwrap();
+        assert_eq!(error["field"], "target.kind", "{error}");
+        assert!(error["error"].as_str().unwrap().contains(&format!("`{kind}` target")), "{error}");
+    }
+    let (_, jobs) = daemon.get("/api/jobs", None).await;
+    assert_eq!(jobs["jobs"], serde_json::json!([]));
+    daemon.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_tiling_job_is_computed_by_the_real_pipeline_with_stage_progress() {
+    let daemon = Daemon::start(vec![sim("sim", 0)]).await;
+    let mut events = daemon.http.get(daemon.url("/api/events")).send().await.unwrap().bytes_stream();
+    let body = r#"{"kind": "design", "name": "camel dog", "shapes": ["camel", "dog"],
+        "target": {"kind": "tiling"}, "profile": "prusa-mk3s", "material": "pla",
+        "options": {"tiling": {"rule": "flip1"}}}"#;
     let response = daemon
         .http
         .post(daemon.url("/api/jobs"))
         .header("content-type", "application/json")
-        .body(DESIGN)
+        .body(body)
         .send()
         .await
         .unwrap();
     assert_eq!(response.status(), 201);
     let job: serde_json::Value = response.json().await.unwrap();
-    let job = daemon.wait_job(job["id"].as_i64().unwrap(), None, |j| state(j) == "failed").await;
-    assert!(job["message"].as_str().unwrap().contains("tiling"), "{job}");
-    assert_eq!(job["artifacts"], serde_json::json!([]));
-    assert!(daemon.sim_log("sim").is_empty());
+    let id = job["id"].as_i64().unwrap();
+    let job = daemon.wait_job(id, None, |j| state(j) == "done" || state(j) == "failed").await;
+    assert_eq!(state(&job), "done", "{job}");
+    assert_eq!(job["artifacts"], serde_json::json!(["report.json", "tiling.json", "tiling.png", "tiling.svg"]));
+    assert!(job["message"].as_str().unwrap().contains("flip1 tiling"), "{job}");
+    let tiling = daemon.http.get(daemon.url(&format!("/api/jobs/{id}/artifacts/tiling.json"))).send().await.unwrap();
+    let tiling: serde_json::Value = tiling.json().await.unwrap();
+    assert_eq!(
+        (&tiling["primary"], &tiling["secondary"], &tiling["rule"]),
+        (&"camel".into(), &"dog".into(), &"flip1".into())
+    );
+    assert!(daemon.sim_log("sim").is_empty(), "a tiling job prints nothing");
+
+    // The event stream carried the stage's start and end.
+    let mut fractions = Vec::new();
+    let mut buffer = String::new();
+    while !fractions.contains(&1.0) {
+        let chunk = tokio::time::timeout(Duration::from_secs(5), events.next()).await.unwrap().unwrap().unwrap();
+        buffer.push_str(&String::from_utf8_lossy(&chunk));
+        while let Some(end) = buffer.find("\n\n") {
+            let message: String = buffer.drain(..end + 2).collect();
+            if let Some(data) = message.lines().find_map(|l| l.strip_prefix("data: "))
+                && message.contains("event: progress")
+            {
+                let event: serde_json::Value = serde_json::from_str(data).unwrap();
+                assert_eq!(event["stage"], "tiling", "{event}");
+                fractions.push(event["stage_progress"].as_f64().unwrap());
+            }
+        }
+    }
+    assert_eq!(fractions.first(), Some(&0.0), "{fractions:?}");
+    assert!(fractions.windows(2).all(|w| w[0] <= w[1]), "{fractions:?}");
     daemon.stop().await;
 }
 

@@ -14,7 +14,7 @@ fn file(name: &str, bytes: &[u8], mime: &str) -> Part {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn prusaslicer_upload_becomes_a_print_job() {
     let mut key = String::new();
-    let daemon = Daemon::start_with(vec![sim("sim", 0)], std::sync::Arc::new(dualtile_api::MissingStages), |data| {
+    let daemon = Daemon::start_with(vec![sim("sim", 0)], common::fabrication(), |data| {
         key = dualtile_queue::Store::open_shared(data).unwrap().add_user("slicer", false).unwrap().secret;
     })
     .await;

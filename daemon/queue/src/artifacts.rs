@@ -5,8 +5,7 @@ use std::fs;
 use std::io::{self, Write as _};
 use std::path::{Path, PathBuf};
 
-/// Longest file name we store.
-pub const MAX_FILE_NAME: usize = 128;
+pub use dualtile_pipeline::spec::MAX_FILE_NAME;
 
 #[derive(Debug, thiserror::Error)]
 pub enum ArtifactError {
@@ -21,23 +20,10 @@ pub enum ArtifactError {
 /// A file name from outside (an upload, a spec): one plain path component,
 /// no separators, no `..`, no leading dot, no control characters.
 pub fn check_file_name(name: &str) -> Result<(), ArtifactError> {
-    let bad = |why| Err(ArtifactError::BadName(name.to_owned(), why));
-    if name.is_empty() {
-        return bad("it is empty");
+    match dualtile_pipeline::spec::file_name_problem(name) {
+        Some(why) => Err(ArtifactError::BadName(name.to_owned(), why)),
+        None => Ok(()),
     }
-    if name.len() > MAX_FILE_NAME {
-        return bad("it is too long");
-    }
-    if name.contains(['/', '\\']) {
-        return bad("it contains a path separator");
-    }
-    if name.starts_with('.') {
-        return bad("it starts with a dot");
-    }
-    if name.chars().any(|c| c.is_control() || c == ':') {
-        return bad("it contains control characters or `:`");
-    }
-    Ok(())
 }
 
 #[derive(Debug, Clone)]

@@ -5,13 +5,14 @@
 //! The store is synchronous (rusqlite); the daemon calls it from blocking
 //! threads so the async runtime never waits on the disk.
 pub mod artifacts;
-pub mod spec;
 pub mod state;
 pub mod store;
 pub mod users;
 
 pub use artifacts::{ArtifactError, Artifacts, check_file_name};
-pub use spec::{DesignSpec, FieldError, JobSpec, PrintSpec, SpecErrors, Target, TargetKind};
+/// Job specs live with the pipeline that consumes them.
+pub use dualtile_pipeline::spec;
+pub use dualtile_pipeline::spec::{DesignSpec, FieldError, JobSpec, PrintSpec, SpecErrors, Target, TargetKind};
 pub use state::{JobState, TransitionError};
 pub use store::{Job, JobFilter, NewJob, Store, StoreError};
 pub use users::{ApiKey, User};

@@ -306,6 +306,17 @@ impl Store {
         Ok(())
     }
 
+    /// Progress with a note of what is being done (`computing: slice`),
+    /// only while the job computes: a late report cannot touch a job that
+    /// moved on.
+    pub fn set_computing_progress(&self, id: i64, progress: f64, message: &str) -> Result<(), StoreError> {
+        self.conn().execute(
+            "UPDATE jobs SET progress = ?2, message = ?3, updated_ms = ?4 WHERE id = ?1 AND state = 'computing'",
+            params![id, progress.clamp(0.0, 1.0), message, now_ms()],
+        )?;
+        Ok(())
+    }
+
     /// Change priority and/or put the job before job `before` in the queue.
     pub fn reorder(&self, id: i64, priority: Option<i32>, before: Option<i64>) -> Result<Job, StoreError> {
         {

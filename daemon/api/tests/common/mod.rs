@@ -7,7 +7,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use dualtile_api::pipeline::Pipeline;
-use dualtile_api::{MissingStages, Options, PrinterConfig, Running};
+use dualtile_api::{Fabrication, Options, PrinterConfig, Running};
 use serde_json::Value;
 
 #[derive(Debug)]
@@ -39,9 +39,14 @@ pub fn options(data: &Path, printers: Vec<PrinterConfig>) -> Options {
     }
 }
 
+/// The daemon's real pipeline over the shipped profiles.
+pub fn fabrication() -> Arc<dyn Pipeline> {
+    Arc::new(Fabrication::new(dualtile_profiles::ProfileSet::builtin().unwrap()))
+}
+
 impl Daemon {
     pub async fn start(printers: Vec<PrinterConfig>) -> Self {
-        Self::start_with(printers, Arc::new(MissingStages), |_| {}).await
+        Self::start_with(printers, fabrication(), |_| {}).await
     }
 
     /// Start with `pipeline`; `prepare` runs on the data folder first (to add users, say).

@@ -1,43 +1,172 @@
 //! `dualtile run JOB`: a job end to end on this machine, without a daemon.
-//! A print job streams its G-code to the built-in simulated printer; a
-//! design job runs the pipeline stages this build has, and says plainly
-//! which are missing.
-use std::path::PathBuf;
+//! A design job runs through the pipeline (one progress bar per stage),
+//! leaves its artifacts in the output folder and prints a summary; when the
+//! job says `print`, its G-code then streams to the built-in simulated
+//! printer of the job's profile. A print job (or a bare G-code file) only
+//! streams.
+use std::io::IsTerminal as _;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
 use anyhow::Context as _;
-use dualtile_api::MissingStages;
-use dualtile_api::pipeline::{Pipeline as _, RunContext};
-use dualtile_api::printer::{self, Command, Outcome, PrinterSetup, Report};
+use dualtile_api::printer::{self, Command, Outcome, PrinterSetup, Report as PrinterReport};
 use dualtile_api::sim::SimLink;
+use dualtile_pipeline::{Control, DesignSpec, Inputs, Progress, Report, Stage};
+use dualtile_profiles::ProfileSet;
 use dualtile_queue::JobSpec;
+use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::daemon_cli::RunArgs;
 use crate::failure::Failure;
 
+/// Printer profile for a bare G-code file or a print job.
+const DEFAULT_PRINT_PROFILE: &str = "prusa-mk3s";
+
 pub fn run(args: RunArgs) -> Result<(), Failure> {
     let name = args.job.file_name().and_then(|n| n.to_str()).unwrap_or("").to_owned();
     if dualtile_queue::spec::has_gcode_extension(&name) {
-        return print_locally(args.job, "prusa-mk3s");
+        return print_locally(&args.job, DEFAULT_PRINT_PROFILE).map(|_| ());
     }
     let text = std::fs::read_to_string(&args.job).map_err(|e| Failure::user(format!("{}: {e}", args.job.display())))?;
-    let spec = JobSpec::parse(&text).map_err(|e| Failure::user(format!("{}: {e}", args.job.display())))?;
+    let spec = JobSpec::parse(&text).map_err(|e| Failure::user(prefixed(&args.job, &e.to_string())))?;
     let folder = args.job.parent().map_or_else(|| PathBuf::from("."), PathBuf::from);
     match spec {
-        JobSpec::Print(p) => print_locally(folder.join(&p.gcode), "prusa-mk3s"),
+        JobSpec::Print(p) => print_locally(&folder.join(&p.gcode), DEFAULT_PRINT_PROFILE).map(|_| ()),
         JobSpec::Design(d) => {
             let out = args.out.unwrap_or_else(|| PathBuf::from(format!("{}-out", slug(&d.name))));
-            let cancelled = AtomicBool::new(false);
-            let progress = |p: f64| eprintln!("  {:>3.0}%", p * 100.0);
-            let ctx = RunContext { job_dir: &folder, cancelled: &cancelled, progress: &progress };
-            let output = MissingStages.run(&d, &ctx).map_err(Failure::user)?;
-            std::fs::create_dir_all(&out).with_context(|| out.display().to_string())?;
-            for (name, bytes) in &output.artifacts {
-                std::fs::write(out.join(name), bytes).with_context(|| name.clone())?;
+            design(&args.job, &d, &folder, &out)
+        }
+    }
+}
+
+fn prefixed(job: &Path, errors: &str) -> String {
+    errors.lines().map(|l| format!("{}: {l}", job.display())).collect::<Vec<_>>().join("\n")
+}
+
+fn design(job: &Path, spec: &DesignSpec, folder: &Path, out: &Path) -> Result<(), Failure> {
+    let profiles = ProfileSet::builtin().map_err(Failure::user)?;
+    let stages = dualtile_pipeline::plan(spec, &profiles).map_err(|e| Failure::user(prefixed(job, &e.to_string())))?;
+    let bars = StageBars::new(&stages);
+    let cancel = AtomicBool::new(false);
+    let progress = |p: Progress| bars.update(p);
+    let inputs = Inputs { files: folder, profiles: &profiles };
+    let result = dualtile_pipeline::run(spec, &inputs, out, Control::new(&progress, &cancel));
+    bars.finish();
+    let report = result.map_err(|e| {
+        if e.is_input() { Failure::user(e) } else { Failure::Internal(anyhow::Error::new(e).context("the pipeline")) }
+    })?;
+    print_summary(&report, out);
+    if spec.print {
+        let Some(gcode) = report.gcode() else {
+            return Err(Failure::user("the job asks to print, but its target made no G-code"));
+        };
+        print_locally(&out.join(gcode), &spec.profile)?;
+    }
+    Ok(())
+}
+
+fn print_summary(report: &Report, out: &Path) {
+    println!("{}: {} target, {} with {}", report.name, report.target, report.profile, report.material);
+    println!("  artifacts:  {} ({})", out.display(), report.artifacts.join(", "));
+    if let Some(t) = &report.tiling {
+        println!(
+            "  tiling:     {} / {}{}, rule {}, energy {:.4}, fidelity φ solid {:.3}, hollow {:.3} (lower is closer)",
+            t.primary,
+            t.secondary,
+            if t.suggested { " (suggested from the library)" } else { "" },
+            t.rule,
+            t.energy,
+            t.fidelity_solid,
+            t.fidelity_hollow
+        );
+    }
+    if let Some(p) = &report.print {
+        println!(
+            "  print:      {} layers, {:.1} × {:.1} × {:.1} mm, estimated {}, filament {:.2} m ({:.1} g)",
+            p.layers,
+            p.size_mm[0],
+            p.size_mm[1],
+            p.size_mm[2],
+            dualtile_gcode::writer::duration(p.time_s),
+            p.filament_mm / 1000.0,
+            p.filament_g
+        );
+    }
+    if let Some(s) = &report.sla {
+        println!(
+            "  resin:      {} layers, {} support points, estimated {:.0} min, {:.1} ml",
+            s.layers,
+            s.support_points,
+            s.time_s / 60.0,
+            s.resin_ml
+        );
+    }
+    let times: Vec<String> = report.stages.iter().map(|s| format!("{} {:.1} s", s.stage, s.seconds)).collect();
+    println!("  stages:     {}", times.join(", "));
+}
+
+/// One bar per stage of the run. indicatif (already the workspace's choice
+/// for `dualtile stream`) draws several bars at once and redraws them at a
+/// bounded rate, so a stage reporting often costs nothing; off a terminal
+/// the bars are hidden and each stage's end is logged as a line instead.
+struct StageBars {
+    bars: Vec<(Stage, ProgressBar)>,
+    terminal: bool,
+    ended: Mutex<Vec<Stage>>,
+}
+
+impl StageBars {
+    fn new(stages: &[Stage]) -> Self {
+        let terminal = std::io::stderr().is_terminal();
+        let multi = MultiProgress::with_draw_target(if terminal {
+            ProgressDrawTarget::stderr()
+        } else {
+            ProgressDrawTarget::hidden()
+        });
+        let style = ProgressStyle::with_template("{prefix:>8} {spinner} [{bar:30}] {percent:>3}% {elapsed:>4} {msg}")
+            .expect("the template is valid")
+            .progress_chars("=> ");
+        let bars = stages
+            .iter()
+            .map(|&stage| {
+                let bar = multi.add(ProgressBar::new(1000).with_style(style.clone()).with_prefix(stage.as_str()));
+                bar.set_message("waiting");
+                (stage, bar)
+            })
+            .collect();
+        Self { bars, terminal, ended: Mutex::new(Vec::new()) }
+    }
+
+    fn update(&self, p: Progress) {
+        let Some((_, bar)) = self.bars.iter().find(|(s, _)| *s == p.stage) else { return };
+        if p.fraction <= 0.0 {
+            bar.reset_elapsed();
+            bar.enable_steady_tick(Duration::from_millis(120));
+            bar.set_message("");
+        }
+        bar.set_position((p.fraction * 1000.0) as u64);
+        if p.fraction >= 1.0 {
+            bar.finish_with_message("done");
+            let mut ended = self.ended.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+            if !self.terminal && !ended.contains(&p.stage) {
+                ended.push(p.stage);
+                eprintln!(
+                    "{:>8} done in {:.1} s ({:>3.0}% of the job)",
+                    p.stage,
+                    bar.elapsed().as_secs_f64(),
+                    p.overall * 100.0
+                );
             }
-            println!("{}", output.summary);
-            Ok(())
+        }
+    }
+
+    fn finish(&self) {
+        for (_, bar) in &self.bars {
+            if !bar.is_finished() {
+                bar.abandon_with_message("stopped");
+            }
         }
     }
 }
@@ -46,12 +175,13 @@ fn slug(name: &str) -> String {
     name.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '-' }).collect()
 }
 
-/// Stream a G-code file to an in-process simulated printer of `profile`.
-fn print_locally(gcode: PathBuf, profile: &str) -> Result<(), Failure> {
+/// Stream a G-code file to an in-process simulated printer of `profile`;
+/// returns the commands executed and the seconds taken.
+fn print_locally(gcode: &Path, profile: &str) -> Result<(usize, f64), Failure> {
     if !gcode.is_file() {
         return Err(Failure::user(format!("{}: no such G-code file", gcode.display())));
     }
-    let profiles = dualtile_profiles::ProfileSet::builtin().map_err(Failure::user)?;
+    let profiles = ProfileSet::builtin().map_err(Failure::user)?;
     let fdm = profiles.fdm_printer(profile).map_err(Failure::user)?;
     let setup = PrinterSetup {
         name: "sim".into(),
@@ -60,7 +190,16 @@ fn print_locally(gcode: PathBuf, profile: &str) -> Result<(), Failure> {
         cancel_gcode: fdm.cancel_gcode().to_owned(),
         auto_clear: true,
     };
+    let terminal = std::io::stderr().is_terminal();
+    let bar = if terminal { ProgressBar::new(1000) } else { ProgressBar::hidden() };
+    bar.set_style(
+        ProgressStyle::with_template("{prefix:>8} [{bar:30}] {percent:>3}% {elapsed:>4}")
+            .expect("the template is valid")
+            .progress_chars("=> "),
+    );
+    bar.set_prefix("print");
     let runtime = tokio::runtime::Builder::new_current_thread().enable_all().build().context("runtime")?;
+    let gcode = gcode.to_owned();
     runtime.block_on(async move {
         let (reports_tx, mut reports) = tokio::sync::mpsc::channel(64);
         let link = SimLink::new(Duration::ZERO);
@@ -71,23 +210,25 @@ fn print_locally(gcode: PathBuf, profile: &str) -> Result<(), Failure> {
         let mut shown = -1;
         while let Some(report) = reports.recv().await {
             match report {
-                Report::Progress { progress, .. } => {
+                PrinterReport::Progress { progress, .. } => {
+                    bar.set_position((progress * 1000.0) as u64);
                     let tenth = (progress * 10.0) as i32;
-                    if tenth > shown {
+                    if !terminal && tenth > shown {
                         shown = tenth;
                         eprintln!("printing on the simulated {profile}: {:>3}%", tenth * 10);
                     }
                 }
-                Report::Finished { outcome, .. } => {
+                PrinterReport::Finished { outcome, .. } => {
+                    bar.finish();
                     return match outcome {
                         Outcome::Done => {
+                            let seconds = started.elapsed().as_secs_f64();
+                            let commands = log.lines().len();
                             println!(
-                                "printed {} on the simulated {profile}: {} commands in {:.1} s",
-                                gcode.display(),
-                                log.lines().len(),
-                                started.elapsed().as_secs_f64()
+                                "printed {} on the simulated {profile}: {commands} commands in {seconds:.1} s",
+                                gcode.display()
                             );
-                            Ok(())
+                            Ok((commands, seconds))
                         }
                         Outcome::Cancelled => Err(Failure::user("the print was cancelled")),
                         Outcome::Failed(m) => Err(Failure::user(m)),

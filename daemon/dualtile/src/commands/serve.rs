@@ -5,7 +5,7 @@ use std::time::Duration;
 
 use anyhow::Context as _;
 use dualtile_api::config::DEFAULT_LISTEN;
-use dualtile_api::{Config, MissingStages, Options};
+use dualtile_api::{Config, Fabrication, Options};
 use dualtile_queue::Store;
 
 use crate::daemon_cli::{ServeArgs, UsersCommand};
@@ -52,6 +52,7 @@ pub fn serve(args: &ServeArgs) -> Result<(), Failure> {
         None => dualtile_profiles::ProfileSet::builtin(),
     }
     .map_err(Failure::user)?;
+    let pipeline = Arc::new(Fabrication::new(profiles.clone()));
     let options = Options {
         listen,
         data_dir: data_dir.clone(),
@@ -65,7 +66,7 @@ pub fn serve(args: &ServeArgs) -> Result<(), Failure> {
         // Listen for signals before telling anyone we are up: a SIGTERM
         // right after readiness must already be a clean stop.
         let stop = stop_signals()?;
-        let running = dualtile_api::start(options, Arc::new(MissingStages)).await.map_err(|e| match e {
+        let running = dualtile_api::start(options, pipeline).await.map_err(|e| match e {
             dualtile_api::ServeError::Store(e) => Failure::Internal(e.into()),
             other => Failure::user(other),
         })?;

@@ -1,9 +1,15 @@
 //! Job specs as data. A spec arrives as TOML or JSON text, is decoded with
 //! unknown fields refused, then checked field by field; every problem is
 //! reported with the dotted path of the field it concerns.
+//!
+//! The spec lives here, with the pipeline that consumes it, so that the
+//! checks at submission (the daemon) and at run time (`dualtile run`) are the
+//! same code: a target whose stages this build lacks, an unknown library
+//! shape or a bad stage option is refused before anything is computed.
 use std::collections::BTreeMap;
 use std::fmt;
 
+use dualtile_profiles::ProfileSet;
 use serde::{Deserialize, Serialize};
 
 /// Most copies one job may ask for: a typo (`copies = 1000`) should be an
@@ -13,7 +19,7 @@ pub const MAX_COPIES: u32 = 100;
 pub const MAX_NAME_CHARS: usize = 120;
 
 /// Pipeline stages a design job may carry options for.
-pub const STAGES: [&str; 7] = ["tiling", "shell", "fem", "slice", "gcode", "sla", "laser"];
+pub const STAGES: [&str; 9] = ["tiling", "pattern", "panel", "shell", "fem", "slice", "gcode", "sla", "laser"];
 
 /// One problem with one field (`field` is a dotted path such as
 /// `target.primitive.size_mm`, or empty for the document as a whole).
@@ -106,9 +112,31 @@ pub struct Target {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum TargetKind {
+    /// A flat printed panel of the tiling.
     Panel,
+    /// A laser-cut sheet (SVG/DXF cut files).
     Laser,
+    /// The tiling as a shell on a 3D model or primitive.
     Shell,
+    /// The tiling alone: tiling.json and its previews.
+    Tiling,
+}
+
+impl TargetKind {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Panel => "panel",
+            Self::Laser => "laser",
+            Self::Shell => "shell",
+            Self::Tiling => "tiling",
+        }
+    }
+}
+
+impl fmt::Display for TargetKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -211,8 +239,8 @@ impl JobSpec {
         }
         match self {
             Self::Print(p) => {
-                if let Err(e) = check_file_name(&p.gcode) {
-                    errors.push(FieldError::new("gcode", e.to_string()));
+                if let Some(why) = file_name_problem(&p.gcode) {
+                    errors.push(FieldError::new("gcode", bad_file(&p.gcode, why)));
                 } else if !has_gcode_extension(&p.gcode) {
                     errors.push(FieldError::new("gcode", "must name a `.gcode`, `.gco` or `.g` file"));
                 }
@@ -278,13 +306,24 @@ impl DesignSpec {
         }
         for (i, shape) in self.shapes.iter().enumerate() {
             let field = format!("shapes[{i}]");
-            match shape.strip_prefix("file:") {
-                Some(file) => {
-                    if let Err(e) = check_file_name(file) {
-                        errors.push(FieldError::new(field, e.to_string()));
-                    }
+            if let Some(file) = shape.strip_prefix("file:") {
+                if let Some(why) = file_name_problem(file) {
+                    errors.push(FieldError::new(field, bad_file(file, why)));
+                } else if crate::RESERVED_NAMES.contains(&file) {
+                    errors.push(FieldError::new(field, format!("`{file}` is the name of a file the job writes")));
                 }
-                None => check_slug(&field, shape, errors),
+            } else {
+                let before = errors.len();
+                check_slug(&field, shape, errors);
+                if errors.len() == before && !dualtile_tiling::library::names().contains(&shape.as_str()) {
+                    errors.push(FieldError::new(
+                        field,
+                        format!(
+                            "no library shape `{shape}` (library: {}); an uploaded file is `file:NAME`",
+                            dualtile_tiling::library::names().join(", ")
+                        ),
+                    ));
+                }
             }
         }
         check_slug("profile", &self.profile, errors);
@@ -297,8 +336,8 @@ impl DesignSpec {
                     errors.push(FieldError::new("target", "give either `model` or `primitive`, not both"));
                 }
                 (Some(model), None) => {
-                    if let Err(e) = check_file_name(model) {
-                        errors.push(FieldError::new("target.model", e.to_string()));
+                    if let Some(why) = file_name_problem(model) {
+                        errors.push(FieldError::new("target.model", bad_file(model, why)));
                     }
                 }
                 (None, Some(p)) => {
@@ -312,6 +351,18 @@ impl DesignSpec {
                     }
                 }
             },
+            TargetKind::Tiling => {
+                if t.model.is_some() || t.primitive.is_some() || t.size_mm.is_some() {
+                    errors.push(FieldError::new(
+                        "target",
+                        "a `tiling` target takes no `model`, `primitive` or `size_mm`",
+                    ));
+                }
+                if self.print {
+                    errors
+                        .push(FieldError::new("print", "a `tiling` job makes tiling files only; it cannot be printed"));
+                }
+            }
             TargetKind::Panel | TargetKind::Laser => {
                 if t.model.is_some() || t.primitive.is_some() {
                     errors.push(FieldError::new("target", "`model` and `primitive` belong to a `shell` target"));
@@ -341,13 +392,77 @@ impl DesignSpec {
                 errors.push(FieldError::new(format!("options.{stage}"), "must be a table of options"));
             }
         }
+        if let Err(mut e) = crate::options::StageOptions::from_spec(self) {
+            errors.append(&mut e.0);
+        }
+    }
+}
+
+impl DesignSpec {
+    /// The profile and material must exist and suit the target: a laser
+    /// target needs a cutter and a sheet, a panel or shell an FDM or SLA
+    /// printer and its filament or resin; only FDM jobs can be printed.
+    pub fn check_profiles(&self, profiles: &ProfileSet) -> Result<(), SpecErrors> {
+        let one = |field: &str, message: String| Err(SpecErrors(vec![FieldError::new(field, message)]));
+        let printer = match profiles.printer(&self.profile) {
+            Ok(p) => p,
+            Err(e) => return one("profile", e.to_string()),
+        };
+        let material = match profiles.material(&self.material) {
+            Ok(m) => m,
+            Err(e) => return one("material", e.to_string()),
+        };
+        let kind = printer.profile.kind();
+        let fits = match self.target.kind {
+            TargetKind::Laser => kind == "laser",
+            TargetKind::Panel | TargetKind::Shell => kind == "fdm" || kind == "sla",
+            TargetKind::Tiling => true,
+        };
+        if !fits {
+            return one(
+                "profile",
+                format!("`{}` is a {kind} profile; it cannot make a `{}` target", self.profile, self.target.kind),
+            );
+        }
+        let wanted = match kind {
+            "fdm" => "filament",
+            "sla" => "resin",
+            _ => "sheet",
+        };
+        if material.profile.kind() != wanted {
+            return one(
+                "material",
+                format!(
+                    "`{}` is a {} material; a {kind} profile needs {wanted}",
+                    self.material,
+                    material.profile.kind()
+                ),
+            );
+        }
+        if self.print && kind != "fdm" {
+            return one("print", format!("only FDM jobs can be printed; `{}` is {kind}", self.profile));
+        }
+        Ok(())
     }
 }
 
 fn decode<T: serde::de::DeserializeOwned>(value: serde_json::Value) -> Result<T, SpecErrors> {
+    decode_at("", value)
+}
+
+/// Decode `value`, naming a bad field by its path under `prefix`.
+pub(crate) fn decode_at<T: serde::de::DeserializeOwned>(
+    prefix: &str,
+    value: serde_json::Value,
+) -> Result<T, SpecErrors> {
     serde_path_to_error::deserialize(value).map_err(|e| {
         let path = e.path().to_string();
-        let field = if path == "." { String::new() } else { path };
+        let field = match (prefix.is_empty(), path == ".") {
+            (true, true) => String::new(),
+            (true, false) => path,
+            (false, true) => prefix.to_owned(),
+            (false, false) => format!("{prefix}.{path}"),
+        };
         SpecErrors(vec![FieldError::new(field, e.into_inner().to_string())])
     })
 }
@@ -382,7 +497,31 @@ pub fn has_gcode_extension(name: &str) -> bool {
     [".gcode", ".gco", ".g"].iter().any(|ext| lower.ends_with(ext))
 }
 
-use crate::artifacts::check_file_name;
+/// Why `name` cannot be the name of a file from outside (an upload, a
+/// spec), or `None` if it can: one plain path component, no separators, no
+/// `..`, no leading dot, no control characters.
+pub fn file_name_problem(name: &str) -> Option<&'static str> {
+    if name.is_empty() {
+        Some("it is empty")
+    } else if name.len() > MAX_FILE_NAME {
+        Some("it is too long")
+    } else if name.contains(['/', '\\']) {
+        Some("it contains a path separator")
+    } else if name.starts_with('.') {
+        Some("it starts with a dot")
+    } else if name.chars().any(|c| c.is_control() || c == ':') {
+        Some("it contains control characters or `:`")
+    } else {
+        None
+    }
+}
+
+/// Longest file name we accept.
+pub const MAX_FILE_NAME: usize = 128;
+
+fn bad_file(name: &str, why: &str) -> String {
+    format!("file name `{name}` is not allowed: {why}")
+}
 
 fn toml_message(e: &toml::de::Error) -> String {
     format!("not valid TOML: {}", e.message())

@@ -1,0 +1,113 @@
+//! What a run made: the files, and the figures a person wants to see first
+//! (tiling fidelity, print time, filament). Written as `report.json` beside
+//! the artifacts, so the daemon and scripts read the same numbers.
+use serde::{Deserialize, Serialize};
+
+use crate::progress::Stage;
+use crate::spec::TargetKind;
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Report {
+    pub name: String,
+    pub target: TargetKind,
+    pub profile: String,
+    pub material: String,
+    /// Files written to the output folder, in the order the stages wrote them.
+    pub artifacts: Vec<String>,
+    pub tiling: Option<TilingSummary>,
+    pub print: Option<PrintSummary>,
+    pub sla: Option<SlaSummary>,
+    pub stages: Vec<StageTime>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TilingSummary {
+    pub primary: String,
+    pub secondary: String,
+    /// The secondary shape was chosen from the library (one shape given).
+    pub suggested: bool,
+    pub rule: String,
+    pub energy: f64,
+    /// Liu Eq. 3 (φ, lower is closer) of the solid and hollow tiles.
+    pub fidelity_solid: f64,
+    pub fidelity_hollow: f64,
+}
+
+/// An FDM print made by the run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PrintSummary {
+    /// The G-code file, in the output folder.
+    pub gcode: String,
+    pub layers: usize,
+    pub time_s: f64,
+    pub filament_mm: f64,
+    pub filament_g: f64,
+    /// The model's size on the bed, x × y × z.
+    pub size_mm: [f64; 3],
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SlaSummary {
+    pub archive: String,
+    pub layers: usize,
+    pub time_s: f64,
+    pub resin_ml: f64,
+    pub support_points: usize,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StageTime {
+    pub stage: Stage,
+    pub seconds: f64,
+}
+
+impl Report {
+    /// A report with nothing made yet.
+    pub fn empty(spec: &crate::DesignSpec) -> Self {
+        Self {
+            name: spec.name.clone(),
+            target: spec.target.kind,
+            profile: spec.profile.clone(),
+            material: spec.material.clone(),
+            artifacts: Vec::new(),
+            tiling: None,
+            print: None,
+            sla: None,
+            stages: Vec::new(),
+        }
+    }
+
+    /// One line for a job's message or a terminal.
+    pub fn one_line(&self) -> String {
+        let mut parts = Vec::new();
+        if let Some(t) = &self.tiling {
+            parts.push(format!(
+                "{}/{}{} {} tiling, fidelity φ solid {:.3} hollow {:.3}",
+                t.primary,
+                t.secondary,
+                if t.suggested { " (suggested)" } else { "" },
+                t.rule,
+                t.fidelity_solid,
+                t.fidelity_hollow
+            ));
+        }
+        if let Some(p) = &self.print {
+            parts.push(format!(
+                "print {} layers, {}, filament {:.2} m ({:.1} g)",
+                p.layers,
+                dualtile_gcode::writer::duration(p.time_s),
+                p.filament_mm / 1000.0,
+                p.filament_g
+            ));
+        }
+        if let Some(s) = &self.sla {
+            parts.push(format!("SLA {} layers, {:.0} min, resin {:.1} ml", s.layers, s.time_s / 60.0, s.resin_ml));
+        }
+        if parts.is_empty() { format!("{} target done", self.target) } else { parts.join("; ") }
+    }
+
+    /// The G-code to print, if the run made one.
+    pub fn gcode(&self) -> Option<&str> {
+        self.print.as_ref().map(|p| p.gcode.as_str())
+    }
+}

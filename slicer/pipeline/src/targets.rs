@@ -1,0 +1,81 @@
+//! One function per target, each calling its stage crates in order. A
+//! target whose stage crate is not in this build is refused by
+//! [`available`], at validation, with the missing stage named.
+use dualtile_profiles::{Material, Printer};
+
+use crate::progress::{Stage, Tracker};
+use crate::report::Report;
+use crate::spec::{DesignSpec, TargetKind};
+use crate::{Inputs, PipelineError, Resolved, stages};
+
+/// Whether this build can make `kind`; the error names what is missing.
+pub fn available(kind: TargetKind) -> Result<(), String> {
+    let missing = match kind {
+        TargetKind::Tiling => return Ok(()),
+        TargetKind::Panel => "the pattern and panel stages (dualtile-pattern)",
+        TargetKind::Laser => "the laser stage (dualtile-laser)",
+        TargetKind::Shell => "the shell stage (dualtile-shell)",
+    };
+    Err(format!("the `{kind}` target needs {missing}, which this build does not have yet; available targets: tiling"))
+}
+
+/// The stages a job passes through, for progress: known before it starts.
+pub fn plan(spec: &DesignSpec, printer: &Printer) -> Vec<Stage> {
+    let make = match printer {
+        Printer::Fdm(_) => vec![Stage::Slice, Stage::Gcode],
+        Printer::Sla(_) => vec![Stage::Sla],
+        Printer::Laser(_) => vec![],
+    };
+    match spec.target.kind {
+        TargetKind::Tiling => vec![Stage::Tiling],
+        TargetKind::Panel => [vec![Stage::Tiling, Stage::Pattern, Stage::Panel], make].concat(),
+        TargetKind::Laser => vec![Stage::Tiling, Stage::Pattern, Stage::Laser],
+        TargetKind::Shell => [vec![Stage::Tiling, Stage::Pattern, Stage::Shell], make].concat(),
+    }
+}
+
+/// `tiling`: the tiling files only.
+pub fn tiling(
+    spec: &DesignSpec,
+    inputs: &Inputs<'_>,
+    job: &Resolved<'_>,
+    run: &mut Tracker<'_>,
+) -> Result<Report, PipelineError> {
+    let (_, summary, names) = stages::tiling(&spec.shapes, inputs.files, &job.options.tiling, job.out, run)?;
+    let mut report = Report::empty(spec);
+    report.tiling = Some(summary);
+    report.artifacts = names;
+    Ok(report)
+}
+
+/// The stage of the machine the job is for, on a finished mesh: FDM slicing
+/// and G-code, or SLA layers and archive.
+pub(crate) fn make(
+    spec: &DesignSpec,
+    mesh: &dualtile_mesh::Mesh,
+    job: &Resolved<'_>,
+    report: &mut Report,
+    run: &mut Tracker<'_>,
+) -> Result<(), PipelineError> {
+    match (&job.printer.profile, &job.material.profile) {
+        (Printer::Fdm(p), Material::Filament(f)) => {
+            let (summary, names) = stages::fdm(mesh, p, f, &job.options.slice, job.out, run)?;
+            report.print = Some(summary);
+            report.artifacts.extend(names);
+        }
+        (Printer::Sla(p), Material::Resin(r)) => {
+            let meta = dualtile_sla::archive::ArchiveMeta::new(&spec.name, &spec.profile, &spec.material);
+            let (summary, files) = stages::sla(mesh, &meta, p, r, &job.options.sla, job.out, run)?;
+            report.sla = Some(summary);
+            report.artifacts.extend(files);
+        }
+        _ => {
+            return Err(PipelineError::Input {
+                stage: Stage::Slice,
+                field: "profile".into(),
+                message: format!("`{}` with `{}` makes no printable output", spec.profile, spec.material),
+            });
+        }
+    }
+    Ok(())
+}

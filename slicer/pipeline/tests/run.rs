@@ -1,0 +1,262 @@
+//! Job specs through the pipeline: files written, read back by their own
+//! readers, progress in order, cancellation, and refusals by field.
+use std::sync::Mutex;
+use std::sync::atomic::AtomicBool;
+
+use dualtile_mesh::{Vec3, shapes};
+use dualtile_pipeline::{Control, DesignSpec, Inputs, JobSpec, PipelineError, Progress, Stage, TargetKind, targets};
+use dualtile_profiles::ProfileSet;
+
+fn design(text: &str) -> DesignSpec {
+    match JobSpec::parse(text).unwrap() {
+        JobSpec::Design(d) => d,
+        other @ JobSpec::Print(_) => panic!("not a design job: {other:?}"),
+    }
+}
+
+const TILING: &str = r#"
+kind = "design"
+name = "camel dog tiling"
+shapes = ["camel", "dog"]
+profile = "prusa-mk3s"
+material = "pla"
+[target]
+kind = "tiling"
+[options.tiling]
+rule = "flip1"
+"#;
+
+fn no_partial_files(dir: &std::path::Path) {
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let name = entry.unwrap().file_name().to_string_lossy().into_owned();
+        assert!(!name.starts_with('.'), "temporary `{name}` left behind");
+    }
+}
+
+#[test]
+fn a_tiling_job_writes_readable_files_a_report_and_reports_progress_in_order() {
+    let profiles = ProfileSet::builtin().unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let spec = design(TILING);
+    let seen = Mutex::new(Vec::<Progress>::new());
+    let record = |p: Progress| seen.lock().unwrap().push(p);
+    let cancel = AtomicBool::new(false);
+    let inputs = Inputs { files: out.path(), profiles: &profiles };
+    let report = dualtile_pipeline::run(&spec, &inputs, out.path(), Control::new(&record, &cancel)).unwrap();
+
+    assert_eq!(report.artifacts, ["tiling.json", "tiling.png", "tiling.svg", "report.json"]);
+    let tiling = dualtile_tiling::Tiling::read(&out.path().join("tiling.json")).unwrap();
+    assert_eq!(tiling.rule, dualtile_tiling::Rule::Flip1, "options.tiling.rule reached the search");
+    let summary = report.tiling.as_ref().unwrap();
+    assert_eq!((summary.primary.as_str(), summary.secondary.as_str()), ("camel", "dog"));
+    assert_eq!(summary.fidelity_hollow, tiling.fidelity.hollow);
+    assert!(summary.fidelity_solid < 0.15, "{summary:?}");
+    let written: dualtile_pipeline::Report =
+        serde_json::from_str(&std::fs::read_to_string(out.path().join("report.json")).unwrap()).unwrap();
+    assert_eq!(written.tiling, report.tiling);
+    assert!(std::fs::read(out.path().join("tiling.png")).unwrap().starts_with(b"\x89PNG"));
+    no_partial_files(out.path());
+
+    let seen = seen.into_inner().unwrap();
+    assert!(seen.iter().all(|p| p.stage == Stage::Tiling), "{seen:?}");
+    assert_eq!(seen.first().map(|p| p.fraction), Some(0.0));
+    assert_eq!(seen.last().map(|p| (p.fraction, p.overall)), Some((1.0, 1.0)));
+    assert!(seen.windows(2).all(|w| w[0].overall <= w[1].overall), "{seen:?}");
+    assert_eq!(report.stages.len(), 1);
+}
+
+#[test]
+fn a_cancelled_run_stops_before_its_stage_and_writes_nothing() {
+    let profiles = ProfileSet::builtin().unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let cancel = AtomicBool::new(true);
+    let inputs = Inputs { files: out.path(), profiles: &profiles };
+    let err = dualtile_pipeline::run(&design(TILING), &inputs, out.path(), Control::new(&|_| {}, &cancel)).unwrap_err();
+    assert!(matches!(err, PipelineError::Cancelled(Stage::Tiling)), "{err}");
+    assert_eq!(std::fs::read_dir(out.path()).unwrap().count(), 0);
+}
+
+#[test]
+fn an_uploaded_shape_file_is_read_from_the_jobs_folder() {
+    let profiles = ProfileSet::builtin().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    // A plus sign: concave, as the method needs, and not in the library.
+    let points = [
+        [20, 0],
+        [40, 0],
+        [40, 20],
+        [60, 20],
+        [60, 40],
+        [40, 40],
+        [40, 60],
+        [20, 60],
+        [20, 40],
+        [0, 40],
+        [0, 20],
+        [20, 20],
+    ];
+    let json = serde_json::json!({"name": "plus", "points": points});
+    std::fs::write(dir.path().join("plus.json"), json.to_string()).unwrap();
+    let text = TILING.replace(r#"["camel", "dog"]"#, r#"["file:plus.json", "dog"]"#).replace("flip1", "auto");
+    let inputs = Inputs { files: dir.path(), profiles: &profiles };
+    let out = dir.path().join("out");
+    let report =
+        dualtile_pipeline::run(&design(&text), &inputs, &out, Control::new(&|_| {}, &AtomicBool::new(false))).unwrap();
+    assert_eq!(report.tiling.unwrap().primary, "plus");
+
+    let missing = TILING.replace(r#"["camel", "dog"]"#, r#"["file:nope.svg", "dog"]"#);
+    let err = dualtile_pipeline::run(&design(&missing), &inputs, &out, Control::new(&|_| {}, &AtomicBool::new(false)))
+        .unwrap_err();
+    assert!(matches!(&err, PipelineError::Input { field, .. } if field == "shapes[0]"), "{err}");
+    assert!(err.is_input());
+}
+
+fn fields(errors: &dualtile_pipeline::SpecErrors) -> Vec<&str> {
+    errors.0.iter().map(|e| e.field.as_str()).collect()
+}
+
+#[test]
+fn bad_specs_are_refused_field_by_field_before_anything_runs() {
+    let profiles = ProfileSet::builtin().unwrap();
+    let bad_option =
+        TILING.replace("rule = \"flip1\"", "rule = \"flip1\"\nrull = 3\n[options.slice]\ninfill_density_percent = 140");
+    let errors = JobSpec::parse(&bad_option).unwrap_err();
+    assert_eq!(fields(&errors), ["options.tiling.rull", "options.slice.infill_density_percent"], "{errors}");
+
+    let bad_rule = TILING.replace("flip1", "spiral");
+    assert_eq!(fields(&JobSpec::parse(&bad_rule).unwrap_err()), ["options.tiling.rule"]);
+
+    let unknown_shape = TILING.replace("\"dog\"", "\"unicorn\"");
+    let errors = JobSpec::parse(&unknown_shape).unwrap_err();
+    assert_eq!(fields(&errors), ["shapes[1]"]);
+    assert!(errors.to_string().contains("unicorn"), "{errors}");
+
+    let reserved = TILING.replace("\"dog\"", "\"file:tiling.json\"");
+    assert_eq!(fields(&JobSpec::parse(&reserved).unwrap_err()), ["shapes[1]"]);
+
+    let printed_tiling = TILING.replace("material = \"pla\"", "material = \"pla\"\nprint = true");
+    assert_eq!(fields(&JobSpec::parse(&printed_tiling).unwrap_err()), ["print"]);
+
+    let wrong_material = design(&TILING.replace("\"pla\"", "\"standard-resin\""));
+    assert_eq!(fields(&dualtile_pipeline::validate(&wrong_material, &profiles).unwrap_err()), ["material"]);
+    let no_profile = design(&TILING.replace("prusa-mk3s", "prusa-mk9"));
+    assert_eq!(fields(&dualtile_pipeline::validate(&no_profile, &profiles).unwrap_err()), ["profile"]);
+}
+
+#[test]
+fn a_target_without_its_stages_fails_validation_naming_the_target() {
+    let profiles = ProfileSet::builtin().unwrap();
+    for kind in [TargetKind::Panel, TargetKind::Laser, TargetKind::Shell] {
+        let Err(message) = targets::available(kind) else { continue };
+        assert!(message.contains(&format!("`{kind}` target")), "{message}");
+        let (profile, material) =
+            if kind == TargetKind::Laser { ("generic-co2-40w", "plywood-3mm") } else { ("prusa-mk3s", "pla") };
+        let target = if kind == TargetKind::Shell {
+            "kind = \"shell\"\nprimitive = { shape = \"sphere\", size_mm = [40.0, 40.0, 40.0] }".to_owned()
+        } else {
+            format!("kind = \"{kind}\"")
+        };
+        let text = format!(
+            "kind = \"design\"\nname = \"x\"\nshapes = [\"camel\", \"dog\"]\nprofile = \"{profile}\"\nmaterial = \"{material}\"\n[target]\n{target}\n"
+        );
+        let spec = design(&text);
+        let errors = dualtile_pipeline::validate(&spec, &profiles).unwrap_err();
+        assert_eq!(fields(&errors), ["target.kind"], "{errors}");
+        let out = tempfile::tempdir().unwrap();
+        let inputs = Inputs { files: out.path(), profiles: &profiles };
+        let err = dualtile_pipeline::run(&spec, &inputs, out.path(), Control::new(&|_| {}, &AtomicBool::new(false)))
+            .unwrap_err();
+        assert!(matches!(err, PipelineError::Spec(_)), "{err}");
+        assert_eq!(std::fs::read_dir(out.path()).unwrap().count(), 0, "nothing written for {kind}");
+    }
+}
+
+/// A small plate: the machine stages of every mesh target.
+fn plate() -> dualtile_mesh::Mesh {
+    shapes::cuboid(Vec3::new(0.0, 0.0, 0.0), Vec3::new(30.0, 20.0, 1.2))
+}
+
+#[test]
+fn a_mesh_becomes_gcode_with_its_estimates_on_an_fdm_profile() {
+    let profiles = ProfileSet::builtin().unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let spec =
+        design(&TILING.replace("[options.tiling]\nrule = \"flip1\"", "[options.slice]\ninfill_density_percent = 20"));
+    let inputs = Inputs { files: out.path(), profiles: &profiles };
+    let stages = Mutex::new(Vec::new());
+    let record = |p: Progress| {
+        let mut s = stages.lock().unwrap();
+        if s.last() != Some(&p.stage) {
+            s.push(p.stage);
+        }
+    };
+    let report = dualtile_pipeline::run_mesh(
+        &spec,
+        &plate(),
+        &inputs,
+        out.path(),
+        Control::new(&record, &AtomicBool::new(false)),
+    )
+    .unwrap();
+    assert_eq!(stages.into_inner().unwrap(), [Stage::Slice, Stage::Gcode]);
+    assert_eq!(report.artifacts, ["print.gcode", "layers.png", "report.json"]);
+    let print = report.print.as_ref().unwrap();
+    assert_eq!(print.layers, 6, "1.2 mm in 0.2 mm layers");
+    for (got, want) in print.size_mm.iter().zip([30.0, 20.0, 1.2]) {
+        assert!((got - want).abs() < 1e-6, "{:?}", print.size_mm);
+    }
+    assert!(print.time_s > 0.0 && print.filament_mm > 0.0 && print.filament_g > 0.0, "{print:?}");
+    // The G-code reader and estimator agree with the report.
+    let text = std::fs::read_to_string(out.path().join("print.gcode")).unwrap();
+    assert!(text.contains(";LAYER_CHANGE"));
+    let extruded: f64 = text
+        .lines()
+        .filter(|l| l.starts_with("G1 ") && !l.contains(";TYPE"))
+        .filter_map(|l| l.split_whitespace().find_map(|w| w.strip_prefix('E')).and_then(|e| e.parse::<f64>().ok()))
+        .filter(|e| *e > 0.0)
+        .sum();
+    assert!(extruded > 0.0);
+    no_partial_files(out.path());
+}
+
+#[test]
+fn a_mesh_too_large_for_the_bed_is_the_users_problem() {
+    let profiles = ProfileSet::builtin().unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let huge = shapes::cuboid(Vec3::new(0.0, 0.0, 0.0), Vec3::new(400.0, 20.0, 1.2));
+    let inputs = Inputs { files: out.path(), profiles: &profiles };
+    let err = dualtile_pipeline::run_mesh(
+        &design(TILING),
+        &huge,
+        &inputs,
+        out.path(),
+        Control::new(&|_| {}, &AtomicBool::new(false)),
+    )
+    .unwrap_err();
+    assert!(matches!(err, PipelineError::Input { stage: Stage::Slice, .. }), "{err}");
+    assert!(err.to_string().contains("does not fit"), "{err}");
+}
+
+#[test]
+fn a_mesh_becomes_an_sl1_archive_on_an_sla_profile() {
+    let profiles = ProfileSet::builtin().unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let text = TILING.replace("prusa-mk3s", "prusa-sl1s").replace("\"pla\"", "\"standard-resin\"");
+    let text = text.replace("[options.tiling]\nrule = \"flip1\"", "[options.sla]\nsupports = false");
+    let inputs = Inputs { files: out.path(), profiles: &profiles };
+    let small = shapes::cuboid(Vec3::new(0.0, 0.0, 0.0), Vec3::new(8.0, 6.0, 0.5));
+    let report = dualtile_pipeline::run_mesh(
+        &design(&text),
+        &small,
+        &inputs,
+        out.path(),
+        Control::new(&|_| {}, &AtomicBool::new(false)),
+    )
+    .unwrap();
+    assert_eq!(report.artifacts, ["part.sl1", "part-preview.png", "report.json"]);
+    let sla = report.sla.unwrap();
+    assert!(sla.layers >= 10 && sla.resin_ml > 0.0, "{sla:?}");
+    assert_eq!(sla.support_points, 0, "options.sla.supports = false reached the stage");
+    let archive = std::fs::read(out.path().join("part.sl1")).unwrap();
+    assert!(archive.starts_with(b"PK\x03\x04"), "a zip archive");
+}
