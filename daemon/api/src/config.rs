@@ -54,6 +54,10 @@ pub struct PrinterConfig {
     /// For `sim`: time the simulator takes per command, in milliseconds.
     #[serde(default)]
     pub sim_ms_per_line: Option<u64>,
+    /// The filament loaded (a material profile name, `pla`); jobs for
+    /// another material wait for another printer. Default: not said, any.
+    #[serde(default)]
+    pub material: Option<String>,
 }
 
 fn one() -> usize {
@@ -126,6 +130,7 @@ impl Config {
                 port: "sim".into(),
                 baud: None,
                 sim_ms_per_line: None,
+                material: None,
             }]
         } else {
             self.printers.clone()

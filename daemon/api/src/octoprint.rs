@@ -82,7 +82,14 @@ pub async fn upload(
         ));
     }
     let job_name = name.rsplit_once('.').map_or(name.as_str(), |(stem, _)| stem).to_owned();
-    let spec = JobSpec::Print(PrintSpec { name: job_name, gcode: name.clone(), printer: None, copies: 1, priority: 0 });
+    let spec = JobSpec::Print(PrintSpec {
+        name: job_name,
+        gcode: name.clone(),
+        printer: None,
+        copies: 1,
+        priority: 0,
+        material: None,
+    });
     spec.validate()?;
     let job = accept(&app, &caller, spec, Some(staged)).await?;
     let location = format!("/api/jobs/{}", job.id);

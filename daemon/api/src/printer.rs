@@ -54,6 +54,10 @@ pub struct PrinterStatus {
     pub profile: String,
     /// `sim` or the serial port path.
     pub port: String,
+    /// Build volume x, y, z from the profile.
+    pub bed_mm: [f64; 3],
+    /// The material loaded, when the configuration says.
+    pub material: Option<String>,
     pub state: PrinterState,
     pub job: Option<i64>,
     pub progress: f64,
@@ -69,6 +73,8 @@ impl PrinterStatus {
             kind: "fdm".into(),
             profile: setup.profile.clone(),
             port: setup.port.clone(),
+            bed_mm: setup.bed_mm,
+            material: setup.material.clone(),
             state: PrinterState::Idle,
             job: None,
             progress: 0.0,
@@ -153,6 +159,8 @@ pub struct PrinterSetup {
     pub name: String,
     pub profile: String,
     pub port: String,
+    pub bed_mm: [f64; 3],
+    pub material: Option<String>,
     /// Sent on cancel and on shutdown, one command per line.
     pub cancel_gcode: String,
     /// The simulator clears its own bed; a real printer waits for a person.

@@ -14,7 +14,7 @@ use crate::events::Event;
 use dualtile_pipeline::Progress;
 
 use crate::pipeline::{DesignOutput, PRINT_GCODE, Pipeline, RunContext};
-use crate::printer::{Command, Outcome, PrinterHandle, PrinterState, Report};
+use crate::printer::{Command, Outcome, PrinterHandle, PrinterState, PrinterStatus, Report};
 
 /// How long SIGTERM waits for printers to confirm their cancel G-code.
 const SHUTDOWN_GRACE: Duration = Duration::from_secs(20);
@@ -68,7 +68,53 @@ pub struct Scheduler {
     busy: HashMap<String, i64>,
     cancel_flags: HashMap<i64, Arc<AtomicBool>>,
     progress_written: HashMap<i64, Instant>,
+    /// What each ready job asks of a printer, read from its G-code once.
+    needs: HashMap<i64, Needs>,
     shutting_down: bool,
+}
+
+/// What a print asks of the printer that takes it.
+#[derive(Debug, Clone)]
+struct Needs {
+    /// A design job's G-code is made for its profile's machine.
+    profile: Option<String>,
+    material: Option<String>,
+    /// Where the G-code extrudes, in bed coordinates.
+    extent: Option<dualtile_pipeline::Extent>,
+}
+
+/// Bed coordinates may overshoot the profile's size by this much (purge
+/// lines at the edge, rounding).
+const BED_SLACK_MM: f64 = 1.0;
+
+impl Needs {
+    /// Why `printer` can never take this print, or `None` if it can.
+    fn refusal(&self, printer: &PrinterStatus) -> Option<String> {
+        let name = &printer.name;
+        if printer.kind != "fdm" {
+            return Some(format!("`{name}` is a {} machine, not an FDM printer", printer.kind));
+        }
+        if let Some(profile) = &self.profile
+            && &printer.profile != profile
+        {
+            return Some(format!("`{name}` is a {}, the G-code is for a {profile}", printer.profile));
+        }
+        if let (Some(wanted), Some(loaded)) = (&self.material, &printer.material)
+            && wanted != loaded
+        {
+            return Some(format!("`{name}` has {loaded} loaded, the job needs {wanted}"));
+        }
+        if let Some(e) = self.extent
+            && !e.fits(printer.bed_mm, BED_SLACK_MM)
+        {
+            let [x, y, z] = printer.bed_mm;
+            return Some(format!(
+                "the print spans x {:.1}..{:.1}, y {:.1}..{:.1}, z up to {:.1} mm, beyond `{name}`'s {x:.0} × {y:.0} × {z:.0} mm",
+                e.min_mm[0], e.max_mm[0], e.min_mm[1], e.max_mm[1], e.max_mm[2]
+            ));
+        }
+        None
+    }
 }
 
 impl std::fmt::Debug for Scheduler {
@@ -97,6 +143,7 @@ impl Scheduler {
             busy: HashMap::new(),
             cancel_flags: HashMap::new(),
             progress_written: HashMap::new(),
+            needs: HashMap::new(),
             shutting_down: false,
         }
     }
@@ -161,6 +208,7 @@ impl Scheduler {
                 message: Some(None),
                 ..Change::default()
             };
+            self.needs.remove(&job.id);
             if self.step(job.id, JobState::Printing, change).await.is_none() {
                 continue;
             }
@@ -181,31 +229,67 @@ impl Scheduler {
         self.shared.db(move |s| s.list(&filter)).await
     }
 
-    /// The printer for a ready job, or `None` to leave it waiting. A job
-    /// asking for a printer that does not exist fails.
+    /// The printer for a ready job, or `None` to leave it waiting. A job no
+    /// printer of the farm can ever take (wrong profile, too large for every
+    /// bed, a material none has loaded, a printer name that does not exist)
+    /// fails with the reasons.
     async fn pick_printer(&mut self, job: &Job) -> Option<String> {
-        let idle = |name: &str, handle: &PrinterHandle| {
-            !self.busy.contains_key(name) && handle.status().state == PrinterState::Idle
+        let needs = if let Some(needs) = self.needs.get(&job.id) {
+            needs.clone()
+        } else {
+            let needs = self.read_needs(job).await;
+            self.needs.insert(job.id, needs.clone());
+            needs
         };
-        if let Some(wanted) = job.spec.printer() {
-            let Some(handle) = self.shared.printers.get(wanted) else {
-                let names: Vec<_> = self.shared.printers.keys().map(String::as_str).collect();
-                let message = format!("no printer named `{wanted}`; printers: {}", names.join(", "));
-                self.step(job.id, JobState::Failed, Change::message(message)).await;
-                return None;
-            };
-            return idle(wanted, handle).then(|| wanted.to_owned());
+        let candidates: Vec<(&String, &PrinterHandle)> = match job.spec.printer() {
+            Some(wanted) => self.shared.printers.get_key_value(wanted).into_iter().collect(),
+            None => self.shared.printers.iter().collect(),
+        };
+        if candidates.is_empty() {
+            let names: Vec<_> = self.shared.printers.keys().map(String::as_str).collect();
+            let wanted = job.spec.printer().unwrap_or_default();
+            let message = format!("no printer named `{wanted}`; printers: {}", names.join(", "));
+            self.step(job.id, JobState::Failed, Change::message(message)).await;
+            return None;
         }
-        let profile = match &job.spec {
-            JobSpec::Design(d) => Some(d.profile.as_str()),
-            JobSpec::Print(_) => None,
+        let count = candidates.len();
+        let mut reasons = Vec::new();
+        let mut chosen = None;
+        for (name, handle) in candidates {
+            let status = handle.status();
+            match needs.refusal(&status) {
+                Some(why) => reasons.push(why),
+                None if chosen.is_none() && !self.busy.contains_key(name) && status.state == PrinterState::Idle => {
+                    chosen = Some(name.clone());
+                }
+                None => {}
+            }
+        }
+        if reasons.len() == count {
+            self.needs.remove(&job.id);
+            let message = format!("no printer can take this job: {}", reasons.join("; "));
+            self.step(job.id, JobState::Failed, Change::message(message)).await;
+        }
+        chosen
+    }
+
+    /// What `job`'s G-code asks of a printer: read once per job.
+    async fn read_needs(&self, job: &Job) -> Needs {
+        let (gcode_name, profile, material) = match &job.spec {
+            JobSpec::Print(p) => (p.gcode.clone(), None, p.material.clone()),
+            JobSpec::Design(d) => (PRINT_GCODE.to_owned(), Some(d.profile.clone()), Some(d.material.clone())),
         };
-        self.shared
-            .printers
-            .iter()
-            .filter(|(_, h)| profile.is_none_or(|p| h.status().profile == p))
-            .find(|(name, h)| idle(name, h))
-            .map(|(name, _)| name.clone())
+        let id = job.id;
+        let extent = self
+            .shared
+            .db(move |s| {
+                let path = s.artifacts().job_dir(id).join(&gcode_name);
+                Ok(std::fs::read_to_string(path).ok().and_then(|text| dualtile_pipeline::gcode_extent(&text)))
+            })
+            .await
+            .ok()
+            .flatten();
+        Needs { profile, material, extent }
     }
 
     /// Make one durable transition and tell the event stream. `None` if the

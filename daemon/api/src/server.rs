@@ -126,10 +126,19 @@ pub async fn start(options: Options, pipeline: Arc<dyn Pipeline>) -> Result<Runn
         let Printer::Fdm(profile) = &named.profile else {
             return Err(err(format!("`{}` is not an FDM profile; only FDM printers can be driven", config.profile)));
         };
+        if let Some(material) = &config.material {
+            match options.profiles.material(material).map(|m| m.profile.kind()) {
+                Ok("filament") => {}
+                Ok(kind) => return Err(err(format!("material `{material}` is a {kind}, not a filament"))),
+                Err(e) => return Err(err(e.to_string())),
+            }
+        }
         let setup = PrinterSetup {
             name: config.name.clone(),
             profile: config.profile.clone(),
             port: config.port.clone(),
+            bed_mm: [profile.bed.size_x_mm, profile.bed.size_y_mm, profile.bed.max_height_mm],
+            material: config.material.clone(),
             cancel_gcode: profile.cancel_gcode().to_owned(),
             auto_clear: config.port == "sim",
         };
@@ -202,6 +211,8 @@ fn offline(setup: &PrinterSetup, message: String) -> PrinterHandle {
         kind: "fdm".into(),
         profile: setup.profile.clone(),
         port: setup.port.clone(),
+        bed_mm: setup.bed_mm,
+        material: setup.material.clone(),
         state: PrinterState::Offline,
         job: None,
         progress: 0.0,

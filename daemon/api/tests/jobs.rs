@@ -291,3 +291,50 @@ async fn stopping_the_daemon_mid_print_sends_the_cancel_gcode_and_marks_the_job_
     assert_eq!(job.state, dualtile_queue::JobState::Interrupted, "{job:?}");
     assert!(job.message.unwrap().contains("cancel G-code was sent"));
 }
+
+fn with(
+    mut printer: dualtile_api::PrinterConfig,
+    profile: &str,
+    material: Option<&str>,
+) -> dualtile_api::PrinterConfig {
+    printer.profile = profile.into();
+    printer.material = material.map(str::to_owned);
+    printer
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_print_goes_to_a_printer_whose_bed_and_loaded_material_fit() {
+    let printers = vec![
+        with(sim("mk3-petg", 0), "prusa-mk3s", Some("petg")),
+        with(sim("mk3-pla", 0), "prusa-mk3s", Some("pla")),
+        with(sim("ender", 0), "creality-ender3", None),
+    ];
+    let daemon = Daemon::start(printers).await;
+    // PLA: mk3-petg is out; the Ender does not say what it has loaded, so
+    // it may take it, and is the first idle fitting printer in name order.
+    let (_, job) = daemon.submit_print("pla-part", &gcode(30), r#", "material": "pla""#, None).await;
+    let job = daemon.wait_job(job["id"].as_i64().unwrap(), None, |j| state(j) == "done").await;
+    assert_eq!(job["printer"], "ender", "{job}");
+    let (_, job) =
+        daemon.submit_print("petg-part", &gcode(30), r#", "material": "petg", "printer": "mk3-petg""#, None).await;
+    let job = daemon.wait_job(job["id"].as_i64().unwrap(), None, |j| state(j) == "done").await;
+    assert_eq!(job["printer"], "mk3-petg");
+
+    // 215 mm deep: beyond the MK3S's 210 mm, within the Ender's 220 mm.
+    let deep = "G90\nM83\nG1 X10 Y5 Z0.2\nG1 X10 Y215 E5\n";
+    let (_, job) = daemon.submit_print("deep", deep, r#", "material": "pla""#, None).await;
+    let job = daemon.wait_job(job["id"].as_i64().unwrap(), None, |j| state(j) == "done").await;
+    assert_eq!(job["printer"], "ender");
+    // Wanting the MK3S with PLA for it cannot work: refused with the reason.
+    let (_, job) = daemon.submit_print("deep2", deep, r#", "material": "pla", "printer": "mk3-pla""#, None).await;
+    let job = daemon.wait_job(job["id"].as_i64().unwrap(), None, |j| state(j) == "failed").await;
+    let message = job["message"].as_str().unwrap();
+    assert!(message.contains("beyond `mk3-pla`'s 250 × 210 × 210 mm"), "{message}");
+    // 300 mm wide fits no bed of the farm.
+    let huge = "G90\nM83\nG1 X10 Y5 Z0.2\nG1 X300 Y5 E5\n";
+    let (_, job) = daemon.submit_print("huge", huge, "", None).await;
+    let job = daemon.wait_job(job["id"].as_i64().unwrap(), None, |j| state(j) == "failed").await;
+    assert!(job["message"].as_str().unwrap().starts_with("no printer can take this job"), "{job}");
+    assert_eq!(daemon.sim_log("mk3-pla"), Vec::<String>::new(), "nothing reached the refused printer");
+    daemon.stop().await;
+}

@@ -12,6 +12,7 @@
 //! stage crates land — `panel`, `laser`, `shell`. The machine stages
 //! ([`stages::fdm`], [`stages::sla`]) turn any finished mesh into
 //! `print.gcode` or `part.sl1`; [`run_mesh`] runs them alone.
+pub mod inspect;
 pub mod options;
 pub mod out;
 pub mod progress;
@@ -25,6 +26,7 @@ use std::path::{Path, PathBuf};
 use dualtile_mesh::Mesh;
 use dualtile_profiles::{Material, Named, Printer, ProfileSet};
 
+pub use inspect::{Extent, gcode_extent};
 pub use options::StageOptions;
 pub use out::OutDir;
 pub use progress::{Control, Progress, Stage, Tracker};

@@ -168,6 +168,10 @@ pub struct PrintSpec {
     pub copies: u32,
     #[serde(default)]
     pub priority: i32,
+    /// The filament the file was sliced for (`pla`); only printers with it
+    /// loaded (or that do not say) take the job. Default: any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub material: Option<String>,
 }
 
 fn one() -> u32 {
@@ -239,6 +243,9 @@ impl JobSpec {
         }
         match self {
             Self::Print(p) => {
+                if let Some(material) = &p.material {
+                    check_slug("material", material, &mut errors);
+                }
                 if let Some(why) = file_name_problem(&p.gcode) {
                     errors.push(FieldError::new("gcode", bad_file(&p.gcode, why)));
                 } else if !has_gcode_extension(&p.gcode) {

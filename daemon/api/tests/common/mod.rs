@@ -25,6 +25,7 @@ pub fn sim(name: &str, ms_per_line: u64) -> PrinterConfig {
         port: "sim".into(),
         baud: None,
         sim_ms_per_line: Some(ms_per_line),
+        material: None,
     }
 }
 

@@ -78,7 +78,7 @@ fn read_job(path: &Path, printer: Option<String>, copies: Option<u32>) -> Result
     let is_gcode = dualtile_queue::spec::has_gcode_extension(&file_name);
     let mut spec = if is_gcode {
         let name = path.file_stem().and_then(|n| n.to_str()).unwrap_or("print").to_owned();
-        JobSpec::Print(PrintSpec { name, gcode: file_name, printer: None, copies: 1, priority: 0 })
+        JobSpec::Print(PrintSpec { name, gcode: file_name, printer: None, copies: 1, priority: 0, material: None })
     } else {
         let text = std::fs::read_to_string(path).map_err(|e| Failure::user(format!("{}: {e}", path.display())))?;
         JobSpec::parse(&text).map_err(|e| Failure::user(format!("{}: {e}", path.display())))?

@@ -187,6 +187,8 @@ fn print_locally(gcode: &Path, profile: &str) -> Result<(usize, f64), Failure> {
         name: "sim".into(),
         profile: profile.into(),
         port: "sim".into(),
+        bed_mm: [fdm.bed.size_x_mm, fdm.bed.size_y_mm, fdm.bed.max_height_mm],
+        material: None,
         cancel_gcode: fdm.cancel_gcode().to_owned(),
         auto_clear: true,
     };
