@@ -28,6 +28,10 @@ pub struct Config {
     /// Printers of the farm; without any, one simulated printer.
     #[serde(default)]
     pub printers: Vec<PrinterConfig>,
+    /// Users with their keys' SHA-256 (`printf %s "$KEY" | sha256sum`), so
+    /// the file holds no secret; made or updated in the store at start.
+    #[serde(default)]
+    pub users: Vec<UserConfig>,
     /// For the client commands: the server URL and key.
     #[serde(default)]
     pub client: ClientConfig,
@@ -38,6 +42,16 @@ pub struct Config {
 pub struct ClientConfig {
     pub server: Option<String>,
     pub api_key: Option<String>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UserConfig {
+    pub name: String,
+    #[serde(default)]
+    pub admin: bool,
+    /// Lower-case hex SHA-256 of the user's API key.
+    pub key_sha256: String,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -77,6 +91,7 @@ impl Default for Config {
             max_upload_mb: DEFAULT_MAX_UPLOAD_MB,
             profiles: None,
             printers: Vec::new(),
+            users: Vec::new(),
             client: ClientConfig::default(),
         }
     }
@@ -105,6 +120,23 @@ impl Config {
         }
         if self.max_upload_mb == 0 || self.max_upload_mb > 16 * 1024 {
             return Err(format!("max_upload_mb: must be 1 to 16384, got {}", self.max_upload_mb));
+        }
+        let mut names = std::collections::BTreeSet::new();
+        let mut hashes = std::collections::BTreeSet::new();
+        for (i, u) in self.users.iter().enumerate() {
+            dualtile_queue::users::check_user_name(&u.name).map_err(|m| format!("users[{i}].name: {m}"))?;
+            if !names.insert(&u.name) {
+                return Err(format!("users[{i}].name: `{}` is listed twice", u.name));
+            }
+            let hex = u.key_sha256.len() == 64 && u.key_sha256.chars().all(|c| matches!(c, '0'..='9' | 'a'..='f'));
+            if !hex {
+                return Err(format!(
+                    "users[{i}].key_sha256: must be 64 lower-case hex digits (`sha256sum` of the key)"
+                ));
+            }
+            if !hashes.insert(&u.key_sha256) {
+                return Err(format!("users[{i}].key_sha256: the same key is given to two users"));
+            }
         }
         let mut seen = std::collections::BTreeSet::new();
         for (i, p) in self.printers.iter().enumerate() {

@@ -30,6 +30,8 @@ pub struct Options {
     pub workers: usize,
     pub max_upload_bytes: usize,
     pub profiles: ProfileSet,
+    /// Users from the configuration file, made or updated at start.
+    pub users: Vec<crate::config::UserConfig>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -111,6 +113,9 @@ pub async fn start(options: Options, pipeline: Arc<dyn Pipeline>) -> Result<Runn
     }
     for id in &recovery.requeued {
         tracing::info!(job = id, "computation cut short by the last stop; queued again");
+    }
+    for user in &options.users {
+        store.put_user(&user.name, user.admin, &user.key_sha256)?;
     }
     if !options.listen.ip().is_loopback() && !store.has_users()? {
         return Err(ServeError::OpenNonLoopback(options.listen));

@@ -57,3 +57,39 @@ async fn an_open_daemon_refuses_a_network_address() {
     assert!(matches!(err, ServeError::OpenNonLoopback(_)), "{err}");
     assert!(err.to_string().contains("users add"), "{err}");
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn users_from_the_config_file_get_in_with_their_keys_and_their_roles() {
+    let (ann_key, root_key) = ("dtk_ann-secret-for-the-test", "dtk_root-secret-for-the-test");
+    let text = format!(
+        "[[users]]\nname = \"ann\"\nkey_sha256 = \"{}\"\n[[users]]\nname = \"root\"\nadmin = true\nkey_sha256 = \"{}\"\n",
+        dualtile_queue::users::hash_key(ann_key),
+        dualtile_queue::users::hash_key(root_key)
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("dualtile.toml");
+    std::fs::write(&path, &text).unwrap();
+    let config = dualtile_api::Config::load(&path).unwrap();
+    let data = tempfile::tempdir().unwrap();
+    let mut opts = options(data.path(), vec![sim("sim", 0)]);
+    opts.users = config.users;
+    // With users configured, a network address is allowed.
+    opts.listen = "0.0.0.0:0".parse().unwrap();
+    let running = dualtile_api::start(opts, common::fabrication()).await.unwrap();
+    let http = reqwest::Client::new();
+    let url = format!("http://127.0.0.1:{}/api/queue/pause", running.addr.port());
+    let as_user = |key: &str| http.post(&url).header("X-Api-Key", key).send();
+    assert_eq!(as_user(ann_key).await.unwrap().status(), 403, "ann is a member");
+    assert_eq!(as_user(root_key).await.unwrap().status(), 200, "root is an admin");
+    assert_eq!(as_user("dtk_wrong").await.unwrap().status(), 401);
+    running.shutdown().await;
+
+    for (bad, field) in [
+        (text.replace("name = \"ann\"", "name = \"root\""), "users[1].name"),
+        (text.replace(&dualtile_queue::users::hash_key(ann_key), "abc"), "users[0].key_sha256"),
+    ] {
+        std::fs::write(&path, bad).unwrap();
+        let err = dualtile_api::Config::load(&path).unwrap_err().to_string();
+        assert!(err.contains(field), "{err}");
+    }
+}

@@ -371,6 +371,27 @@ impl Store {
         Ok(key)
     }
 
+    /// Make or update a user from the configuration file, whose key is
+    /// given by its hash. The hash is the stored form, so it is stored as is.
+    pub fn put_user(&self, name: &str, admin: bool, key_hash: &str) -> Result<(), StoreError> {
+        check_user_name(name).map_err(StoreError::User)?;
+        let conn = self.conn();
+        let taken: Option<String> = conn
+            .query_row("SELECT name FROM users WHERE key_hash = ?1 AND name != ?2", params![key_hash, name], |r| {
+                r.get(0)
+            })
+            .optional()?;
+        if let Some(other) = taken {
+            return Err(StoreError::User(format!("user `{name}`: that key already belongs to `{other}`")));
+        }
+        conn.execute(
+            "INSERT INTO users (name, key_hash, admin) VALUES (?1, ?2, ?3)
+             ON CONFLICT (name) DO UPDATE SET key_hash = excluded.key_hash, admin = excluded.admin",
+            params![name, key_hash, admin],
+        )?;
+        Ok(())
+    }
+
     pub fn user_by_key(&self, secret: &str) -> Result<Option<User>, StoreError> {
         Ok(self
             .conn()

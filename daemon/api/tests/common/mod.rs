@@ -37,6 +37,7 @@ pub fn options(data: &Path, printers: Vec<PrinterConfig>) -> Options {
         workers: 2,
         max_upload_bytes: 256 * 1024,
         profiles: dualtile_profiles::ProfileSet::builtin().unwrap(),
+        users: Vec::new(),
     }
 }
 
