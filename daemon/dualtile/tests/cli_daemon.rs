@@ -110,3 +110,32 @@ fn run_prints_a_gcode_file_locally_and_refuses_a_design_job_clearly() {
     assert_eq!(output.status.code(), Some(2));
     assert!(text(&output.stderr).contains("tiling"), "{}", text(&output.stderr));
 }
+
+#[test]
+fn run_computes_a_tiling_job_locally_with_its_files_and_a_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("tiling.toml");
+    std::fs::write(
+        &spec,
+        "kind = \"design\"\nname = \"camel dog\"\nshapes = [\"camel\", \"dog\"]\nprofile = \"prusa-mk3s\"\nmaterial = \"pla\"\n[target]\nkind = \"tiling\"\n[options.tiling]\nrule = \"flip1\"\n",
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let output = dualtile(&["run", spec.to_str().unwrap(), "--out", out.to_str().unwrap()], None);
+    assert!(output.status.success(), "{}", text(&output.stderr));
+    let stdout = text(&output.stdout);
+    assert!(stdout.contains("tiling:     camel / dog, rule flip1"), "{stdout}");
+    assert!(stdout.contains("fidelity φ solid"), "{stdout}");
+    assert!(text(&output.stderr).contains("tiling done"), "{}", text(&output.stderr));
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    assert_eq!(report["tiling"]["rule"], "flip1");
+    for name in ["tiling.json", "tiling.svg", "tiling.png"] {
+        assert!(out.join(name).is_file(), "{name}");
+    }
+    // A bad option is the user's mistake, named by its path.
+    std::fs::write(&spec, std::fs::read_to_string(&spec).unwrap().replace("rule = ", "rules = ")).unwrap();
+    let output = dualtile(&["run", spec.to_str().unwrap(), "--out", out.to_str().unwrap()], None);
+    assert_eq!(output.status.code(), Some(2));
+    assert!(text(&output.stderr).contains("options.tiling.rules"), "{}", text(&output.stderr));
+}
