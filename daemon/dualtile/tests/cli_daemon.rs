@@ -103,7 +103,7 @@ fn run_prints_a_gcode_file_locally_and_refuses_a_design_job_clearly() {
     let spec = dir.path().join("camel.toml");
     std::fs::write(
         &spec,
-        "kind = \"design\"\nname = \"camel\"\nshapes = [\"camel\", \"dog\"]\nprofile = \"prusa-mk3s\"\nmaterial = \"pla\"\n[target]\nkind = \"panel\"\n",
+        "kind = \"design\"\nname = \"camel\"\nshapes = [\"camel\", \"dog\"]\nprofile = \"prusa-mk3s\"\nmaterial = \"pla\"\n[target]\nkind = \"shell\"\nprimitive = { shape = \"box\", size_mm = [40.0, 40.0, 10.0] }\n",
     )
     .unwrap();
     let output = dualtile(&["run", spec.to_str().unwrap()], None);

@@ -8,8 +8,9 @@
 //! and a caller stops a run by setting the cancel flag of its [`Control`]
 //! (checked between stages and inside the long ones).
 //!
-//! Targets ([`targets`]): `tiling` (tiling.json/svg/png), and — as their
-//! stage crates land — `panel`, `laser`, `shell`. The machine stages
+//! Targets ([`targets`]): `tiling` (tiling.json/svg/png), `panel` (the
+//! tiling's connectors and a flat panel, panel.stl/3mf/svg/png/json, then
+//! the machine stage), and — as their stage crates land — `laser`, `shell`. The machine stages
 //! ([`stages::fdm`], [`stages::sla`]) turn any finished mesh into
 //! `print.gcode` or `part.sl1`; [`run_mesh`] runs them alone.
 pub mod inspect;
@@ -47,6 +48,11 @@ pub const RESERVED_NAMES: &[&str] = &[
     stages::LAYERS_PNG,
     stages::SLA_ARCHIVE,
     stages::SLA_PREVIEW,
+    "panel.stl",
+    "panel.3mf",
+    "panel.svg",
+    "panel.png",
+    "panel.json",
 ];
 
 /// Why a run stopped.
@@ -123,6 +129,7 @@ pub fn run(
     let stages = plan(spec, inputs.profiles).map_err(PipelineError::Spec)?;
     execute(spec, inputs, out_dir, control, stages, |spec, inputs, job, run| match spec.target.kind {
         TargetKind::Tiling => targets::tiling(spec, inputs, job, run),
+        TargetKind::Panel => targets::panel(spec, inputs, job, run),
         kind => Err(PipelineError::Spec(one("target.kind", targets::available(kind).err().unwrap_or_default()))),
     })
 }

@@ -74,12 +74,46 @@ pub enum OrientChoice {
     Auto,
 }
 
+/// `[options.pattern]`.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PatternSection {
+    /// The tiling is scaled by this first (default 1: shapes about 100 mm
+    /// across); connector widths are not scaled.
+    #[serde(default)]
+    pub scale: Option<f64>,
+    /// Every connector this wide (default: the profile's `connector_width_mm`).
+    #[serde(default)]
+    pub connector_width_mm: Option<f64>,
+}
+
+/// `[options.panel]` (the size is `target.size_mm`).
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PanelSection {
+    /// Solid rim inside the outline, mm (default 5).
+    #[serde(default)]
+    pub border_mm: Option<f64>,
+    /// `rect` (default) or `circle` (the ellipse inscribed in the size).
+    #[serde(default)]
+    pub outline: Option<OutlineChoice>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum OutlineChoice {
+    Rect,
+    Circle,
+}
+
 /// Every stage's options for one job, decoded and checked.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StageOptions {
     pub tiling: SearchOptions,
     pub slice: SliceOptions,
     pub sla: SlaOptions,
+    pub pattern: PatternSection,
+    pub panel: PanelSection,
     /// Sections of stages not in this build yet (`pattern`, `panel`, …),
     /// kept as given for the stage that will read them.
     pub other: serde_json::Map<String, serde_json::Value>,
@@ -94,14 +128,28 @@ impl StageOptions {
         let tiling: TilingSection = take(&mut errors, "options.tiling", section("tiling"));
         let slice: SliceSection = take(&mut errors, "options.slice", section("slice"));
         let sla: SlaSection = take(&mut errors, "options.sla", section("sla"));
+        let pattern: PatternSection = take(&mut errors, "options.pattern", section("pattern"));
+        let panel: PanelSection = take(&mut errors, "options.panel", section("panel"));
+        let positive = |errors: &mut Vec<FieldError>, field: &str, v: Option<f64>| {
+            if let Some(v) = v
+                && !(v.is_finite() && v > 0.0)
+            {
+                errors.push(FieldError::new(field, format!("must be a positive number, got {v}")));
+            }
+        };
+        positive(&mut errors, "options.pattern.scale", pattern.scale);
+        positive(&mut errors, "options.pattern.connector_width_mm", pattern.connector_width_mm);
+        positive(&mut errors, "options.panel.border_mm", panel.border_mm);
         let mut options = Self {
             tiling: SearchOptions::default(),
             slice: SliceOptions::default(),
             sla: SlaOptions::default(),
+            pattern,
+            panel,
             other: spec
                 .options
                 .iter()
-                .filter(|(k, _)| !["tiling", "slice", "sla"].contains(&k.as_str()))
+                .filter(|(k, _)| !["tiling", "slice", "sla", "pattern", "panel"].contains(&k.as_str()))
                 .map(|(k, v)| (k.clone(), v.clone()))
                 .collect(),
         };

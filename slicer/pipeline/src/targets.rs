@@ -11,12 +11,13 @@ use crate::{Inputs, PipelineError, Resolved, stages};
 /// Whether this build can make `kind`; the error names what is missing.
 pub fn available(kind: TargetKind) -> Result<(), String> {
     let missing = match kind {
-        TargetKind::Tiling => return Ok(()),
-        TargetKind::Panel => "the pattern and panel stages (dualtile-pattern)",
+        TargetKind::Tiling | TargetKind::Panel => return Ok(()),
         TargetKind::Laser => "the laser stage (dualtile-laser)",
         TargetKind::Shell => "the shell stage (dualtile-shell)",
     };
-    Err(format!("the `{kind}` target needs {missing}, which this build does not have yet; available targets: tiling"))
+    Err(format!(
+        "the `{kind}` target needs {missing}, which this build does not have yet; available targets: tiling, panel"
+    ))
 }
 
 /// The stages a job passes through, for progress: known before it starts.
@@ -45,6 +46,51 @@ pub fn tiling(
     let mut report = Report::empty(spec);
     report.tiling = Some(summary);
     report.artifacts = names;
+    Ok(report)
+}
+
+/// `panel`: the tiling, its connectors, a flat panel of `target.size_mm`
+/// (default 150 × 100 mm) as thick as the profile's wall, then the machine
+/// stage on the panel's mesh.
+pub fn panel(
+    spec: &DesignSpec,
+    inputs: &Inputs<'_>,
+    job: &Resolved<'_>,
+    run: &mut Tracker<'_>,
+) -> Result<Report, PipelineError> {
+    let (tiling, summary, names) = stages::tiling(&spec.shapes, inputs.files, &job.options.tiling, job.out, run)?;
+    let mut report = Report::empty(spec);
+    report.tiling = Some(summary);
+    report.artifacts = names;
+    run.begin(Stage::Pattern)?;
+    let mut options = dualtile_pattern::PatternOptions::for_profile(&job.printer.profile, Some(&job.material.profile));
+    if let Some(width) = job.options.pattern.connector_width_mm {
+        options.connector_width_mm = width;
+    }
+    options.scale = job.options.pattern.scale.unwrap_or(1.0);
+    let pattern = dualtile_pattern::fabricate(&tiling, &options).map_err(|e| PipelineError::Input {
+        stage: Stage::Pattern,
+        field: "shapes".into(),
+        message: e.to_string(),
+    })?;
+    run.begin(Stage::Panel)?;
+    let [width, height] = spec.target.size_mm.unwrap_or([150.0, 100.0]);
+    let outline = match job.options.panel.outline {
+        Some(crate::options::OutlineChoice::Circle) => dualtile_pattern::Outline::Circle,
+        _ => dualtile_pattern::Outline::Rect,
+    };
+    let mut options = dualtile_pattern::PanelOptions::sized(outline, width, height).for_profile(&job.printer.profile);
+    if let Some(border) = job.options.panel.border_mm {
+        options.border_mm = border;
+    }
+    let panel = dualtile_pattern::panel(&pattern, &options).map_err(|e| PipelineError::Input {
+        stage: Stage::Panel,
+        field: "target.size_mm".into(),
+        message: e.to_string(),
+    })?;
+    let files = job.out.write_dir(|dir| panel.write(dir).map_err(|e| PipelineError::io(dir, e)))?;
+    report.artifacts.extend(files);
+    make(spec, &panel.mesh, job, &mut report, run)?;
     Ok(report)
 }
 

@@ -1,7 +1,7 @@
 //! One module per subcommand; each turns parsed arguments into library calls.
 mod client;
-pub mod panel;
 pub mod fem;
+pub mod panel;
 mod profiles;
 mod run;
 mod serve;

@@ -1,0 +1,34 @@
+//! The README's main job, end to end: `dualtile run jobs/camel-dog.toml`
+//! tiles camel/dog, makes the panel, slices it for the MK3S in PLA and
+//! streams the G-code to the built-in simulated printer.
+use std::process::Command;
+
+#[test]
+#[ignore = "the whole main job: tiling, panel, slicing and streaming (release mode in CI)"]
+fn the_camel_dog_job_runs_end_to_end_and_streams_to_the_simulator() {
+    let job = concat!(env!("CARGO_MANIFEST_DIR"), "/../../jobs/camel-dog.toml");
+    let out = tempfile::tempdir().unwrap();
+    let output = Command::new(env!("CARGO_BIN_EXE_dualtile"))
+        .args(["run", job, "--out"])
+        .arg(out.path())
+        .env_remove("RUST_LOG")
+        .output()
+        .expect("dualtile runs");
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stdout}\n{stderr}");
+    for line in ["tiling:     camel / dog", "print:      ", "printed "] {
+        assert!(stdout.contains(line), "`{line}` missing from:\n{stdout}");
+    }
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.path().join("report.json")).unwrap()).unwrap();
+    assert!(report["print"]["time_s"].as_f64().unwrap() > 0.0, "{report}");
+    assert!(report["print"]["filament_g"].as_f64().unwrap() > 0.0, "{report}");
+    let gcode = std::fs::read_to_string(out.path().join("print.gcode")).unwrap();
+    // Every command of the file reached the simulator: the count it reports.
+    let commands = gcode.lines().map(|l| l.split(';').next().unwrap_or("").trim()).filter(|l| !l.is_empty()).count();
+    assert!(stdout.contains(&format!("{commands} commands")), "{commands} commands expected in:\n{stdout}");
+    for name in ["panel.stl", "tiling.json", "layers.png"] {
+        assert!(out.path().join(name).is_file(), "{name}");
+    }
+}
