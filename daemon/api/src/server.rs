@@ -9,7 +9,7 @@ use axum::extract::DefaultBodyLimit;
 use axum::routing::{get, post};
 use dualtile_profiles::{Printer, ProfileSet};
 use dualtile_queue::store::Recovery;
-use dualtile_queue::{DesignSpec, Store, TargetKind};
+use dualtile_queue::{DesignSpec, Store};
 use tokio::sync::{Notify, broadcast, mpsc, watch};
 
 use crate::config::PrinterConfig;
@@ -30,6 +30,8 @@ pub struct Options {
     pub workers: usize,
     pub max_upload_bytes: usize,
     pub profiles: ProfileSet,
+    /// Users from the configuration file, made or updated at start.
+    pub users: Vec<crate::config::UserConfig>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -53,6 +55,7 @@ pub struct App {
     pub shared: Arc<Shared>,
     pub data_dir: PathBuf,
     pub profiles: ProfileSet,
+    pub pipeline: Arc<dyn Pipeline>,
     /// Turns true when the daemon stops.
     pub stop: watch::Receiver<bool>,
 }
@@ -67,43 +70,11 @@ impl App {
             .map_err(ApiError::internal)
     }
 
-    /// A design job's profile and material must exist and suit its target.
-    pub fn check_profiles(&self, spec: &DesignSpec) -> Result<(), ApiError> {
-        let printer = self.profiles.printer(&spec.profile).map_err(|e| ApiError::bad("profile", e.to_string()))?;
-        let material = self.profiles.material(&spec.material).map_err(|e| ApiError::bad("material", e.to_string()))?;
-        let kind = printer.profile.kind();
-        let fits = match spec.target.kind {
-            TargetKind::Laser => kind == "laser",
-            TargetKind::Panel | TargetKind::Shell => kind == "fdm" || kind == "sla",
-        };
-        if !fits {
-            return Err(ApiError::bad(
-                "profile",
-                format!("`{}` is a {kind} profile; it cannot make this target", spec.profile),
-            ));
-        }
-        let wanted = match kind {
-            "fdm" => "filament",
-            "sla" => "resin",
-            _ => "sheet",
-        };
-        if material.profile.kind() != wanted {
-            return Err(ApiError::bad(
-                "material",
-                format!(
-                    "`{}` is a {} material; a {kind} profile needs {wanted}",
-                    spec.material,
-                    material.profile.kind()
-                ),
-            ));
-        }
-        if spec.print && kind != "fdm" {
-            return Err(ApiError::bad(
-                "print",
-                format!("only FDM jobs are printed by the daemon; `{}` is {kind}", spec.profile),
-            ));
-        }
-        Ok(())
+    /// A design job's profile and material must exist and suit its target,
+    /// and this build's pipeline must be able to make it.
+    pub fn check_design(&self, spec: &DesignSpec) -> Result<(), ApiError> {
+        spec.check_profiles(&self.profiles).map_err(ApiError::from)?;
+        self.pipeline.check(spec).map_err(ApiError::from)
     }
 }
 
@@ -143,6 +114,9 @@ pub async fn start(options: Options, pipeline: Arc<dyn Pipeline>) -> Result<Runn
     for id in &recovery.requeued {
         tracing::info!(job = id, "computation cut short by the last stop; queued again");
     }
+    for user in &options.users {
+        store.put_user(&user.name, user.admin, &user.key_sha256)?;
+    }
     if !options.listen.ip().is_loopback() && !store.has_users()? {
         return Err(ServeError::OpenNonLoopback(options.listen));
     }
@@ -157,10 +131,19 @@ pub async fn start(options: Options, pipeline: Arc<dyn Pipeline>) -> Result<Runn
         let Printer::Fdm(profile) = &named.profile else {
             return Err(err(format!("`{}` is not an FDM profile; only FDM printers can be driven", config.profile)));
         };
+        if let Some(material) = &config.material {
+            match options.profiles.material(material).map(|m| m.profile.kind()) {
+                Ok("filament") => {}
+                Ok(kind) => return Err(err(format!("material `{material}` is a {kind}, not a filament"))),
+                Err(e) => return Err(err(e.to_string())),
+            }
+        }
         let setup = PrinterSetup {
             name: config.name.clone(),
             profile: config.profile.clone(),
             port: config.port.clone(),
+            bed_mm: [profile.bed.size_x_mm, profile.bed.size_y_mm, profile.bed.max_height_mm],
+            material: config.material.clone(),
             cancel_gcode: profile.cancel_gcode().to_owned(),
             auto_clear: config.port == "sim",
         };
@@ -177,10 +160,15 @@ pub async fn start(options: Options, pipeline: Arc<dyn Pipeline>) -> Result<Runn
     let (notices_tx, notices) = mpsc::channel(64);
     let shared = Arc::new(Shared { store, printers, events, wake: Notify::new(), notices: notices_tx });
     let (stop, stop_rx) = watch::channel(false);
-    let scheduler = Scheduler::new(shared.clone(), pipeline, options.workers, reports, notices);
+    let scheduler = Scheduler::new(shared.clone(), pipeline.clone(), options.workers, reports, notices);
     let scheduler = tokio::spawn(scheduler.run(stop_rx.clone()));
-    let app =
-        Arc::new(App { shared, data_dir: options.data_dir.clone(), profiles: options.profiles, stop: stop_rx.clone() });
+    let app = Arc::new(App {
+        shared,
+        data_dir: options.data_dir.clone(),
+        profiles: options.profiles,
+        pipeline,
+        stop: stop_rx.clone(),
+    });
     let router = router(app, options.max_upload_bytes);
     let listener = tokio::net::TcpListener::bind(options.listen)
         .await
@@ -228,6 +216,8 @@ fn offline(setup: &PrinterSetup, message: String) -> PrinterHandle {
         kind: "fdm".into(),
         profile: setup.profile.clone(),
         port: setup.port.clone(),
+        bed_mm: setup.bed_mm,
+        material: setup.material.clone(),
         state: PrinterState::Offline,
         job: None,
         progress: 0.0,

@@ -1,15 +1,13 @@
 //! Keys, owners and admins; and the refusal to run open on a network.
 mod common;
 
-use std::sync::Arc;
-
 use common::{Daemon, gcode, options, sim, state};
-use dualtile_api::{MissingStages, ServeError};
+use dualtile_api::ServeError;
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn members_manage_their_own_jobs_and_admins_everything() {
     let mut keys = Vec::new();
-    let daemon = Daemon::start_with(vec![sim("sim", 2)], Arc::new(MissingStages), |data| {
+    let daemon = Daemon::start_with(vec![sim("sim", 2)], common::fabrication(), |data| {
         let store = dualtile_queue::Store::open_shared(data).unwrap();
         for (name, admin) in [("root", true), ("ann", false), ("bob", false)] {
             keys.push(store.add_user(name, admin).unwrap().secret);
@@ -55,7 +53,43 @@ async fn an_open_daemon_refuses_a_network_address() {
     let data = tempfile::tempdir().unwrap();
     let mut opts = options(data.path(), vec![sim("sim", 0)]);
     opts.listen = "0.0.0.0:0".parse().unwrap();
-    let err = dualtile_api::start(opts, Arc::new(MissingStages)).await.unwrap_err();
+    let err = dualtile_api::start(opts, common::fabrication()).await.unwrap_err();
     assert!(matches!(err, ServeError::OpenNonLoopback(_)), "{err}");
     assert!(err.to_string().contains("users add"), "{err}");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn users_from_the_config_file_get_in_with_their_keys_and_their_roles() {
+    let (ann_key, root_key) = ("dtk_ann-secret-for-the-test", "dtk_root-secret-for-the-test");
+    let text = format!(
+        "[[users]]\nname = \"ann\"\nkey_sha256 = \"{}\"\n[[users]]\nname = \"root\"\nadmin = true\nkey_sha256 = \"{}\"\n",
+        dualtile_queue::users::hash_key(ann_key),
+        dualtile_queue::users::hash_key(root_key)
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("dualtile.toml");
+    std::fs::write(&path, &text).unwrap();
+    let config = dualtile_api::Config::load(&path).unwrap();
+    let data = tempfile::tempdir().unwrap();
+    let mut opts = options(data.path(), vec![sim("sim", 0)]);
+    opts.users = config.users;
+    // With users configured, a network address is allowed.
+    opts.listen = "0.0.0.0:0".parse().unwrap();
+    let running = dualtile_api::start(opts, common::fabrication()).await.unwrap();
+    let http = reqwest::Client::new();
+    let url = format!("http://127.0.0.1:{}/api/queue/pause", running.addr.port());
+    let as_user = |key: &str| http.post(&url).header("X-Api-Key", key).send();
+    assert_eq!(as_user(ann_key).await.unwrap().status(), 403, "ann is a member");
+    assert_eq!(as_user(root_key).await.unwrap().status(), 200, "root is an admin");
+    assert_eq!(as_user("dtk_wrong").await.unwrap().status(), 401);
+    running.shutdown().await;
+
+    for (bad, field) in [
+        (text.replace("name = \"ann\"", "name = \"root\""), "users[1].name"),
+        (text.replace(&dualtile_queue::users::hash_key(ann_key), "abc"), "users[0].key_sha256"),
+    ] {
+        std::fs::write(&path, bad).unwrap();
+        let err = dualtile_api::Config::load(&path).unwrap_err().to_string();
+        assert!(err.contains(field), "{err}");
+    }
 }

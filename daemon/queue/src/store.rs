@@ -306,6 +306,17 @@ impl Store {
         Ok(())
     }
 
+    /// Progress with a note of what is being done (`computing: slice`),
+    /// only while the job computes: a late report cannot touch a job that
+    /// moved on.
+    pub fn set_computing_progress(&self, id: i64, progress: f64, message: &str) -> Result<(), StoreError> {
+        self.conn().execute(
+            "UPDATE jobs SET progress = ?2, message = ?3, updated_ms = ?4 WHERE id = ?1 AND state = 'computing'",
+            params![id, progress.clamp(0.0, 1.0), message, now_ms()],
+        )?;
+        Ok(())
+    }
+
     /// Change priority and/or put the job before job `before` in the queue.
     pub fn reorder(&self, id: i64, priority: Option<i32>, before: Option<i64>) -> Result<Job, StoreError> {
         {
@@ -358,6 +369,27 @@ impl Store {
             return Err(StoreError::User(format!("a user named `{name}` already exists")));
         }
         Ok(key)
+    }
+
+    /// Make or update a user from the configuration file, whose key is
+    /// given by its hash. The hash is the stored form, so it is stored as is.
+    pub fn put_user(&self, name: &str, admin: bool, key_hash: &str) -> Result<(), StoreError> {
+        check_user_name(name).map_err(StoreError::User)?;
+        let conn = self.conn();
+        let taken: Option<String> = conn
+            .query_row("SELECT name FROM users WHERE key_hash = ?1 AND name != ?2", params![key_hash, name], |r| {
+                r.get(0)
+            })
+            .optional()?;
+        if let Some(other) = taken {
+            return Err(StoreError::User(format!("user `{name}`: that key already belongs to `{other}`")));
+        }
+        conn.execute(
+            "INSERT INTO users (name, key_hash, admin) VALUES (?1, ?2, ?3)
+             ON CONFLICT (name) DO UPDATE SET key_hash = excluded.key_hash, admin = excluded.admin",
+            params![name, key_hash, admin],
+        )?;
+        Ok(())
     }
 
     pub fn user_by_key(&self, secret: &str) -> Result<Option<User>, StoreError> {

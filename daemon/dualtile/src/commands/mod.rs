@@ -1,8 +1,8 @@
 //! One module per subcommand; each turns parsed arguments into library calls.
 mod client;
-pub mod panel;
 pub mod fem;
 pub mod laser;
+pub mod panel;
 mod profiles;
 mod run;
 mod serve;
