@@ -130,7 +130,10 @@ pub fn run(
     execute(spec, inputs, out_dir, control, stages, |spec, inputs, job, run| match spec.target.kind {
         TargetKind::Tiling => targets::tiling(spec, inputs, job, run),
         TargetKind::Panel => targets::panel(spec, inputs, job, run),
-        kind => Err(PipelineError::Spec(one("target.kind", targets::available(kind).err().unwrap_or_default()))),
+        TargetKind::Laser => targets::laser(spec, inputs, job, run),
+        kind @ TargetKind::Shell => {
+            Err(PipelineError::Spec(one("target.kind", targets::available(kind).err().unwrap_or_default())))
+        }
     })
 }
 

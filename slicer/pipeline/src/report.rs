@@ -17,6 +17,8 @@ pub struct Report {
     pub tiling: Option<TilingSummary>,
     pub print: Option<PrintSummary>,
     pub sla: Option<SlaSummary>,
+    #[serde(default)]
+    pub laser: Option<LaserSummary>,
     pub stages: Vec<StageTime>,
 }
 
@@ -55,6 +57,17 @@ pub struct SlaSummary {
     pub support_points: usize,
 }
 
+/// A laser-cut sheet made by the run (the full figures are in laser.json).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LaserSummary {
+    /// Connected pieces the sheet falls apart into (two for the one-piece variant).
+    pub pieces: usize,
+    pub bridges: usize,
+    pub min_bridge_width_mm: Option<f64>,
+    pub cut_length_mm: f64,
+    pub time_s: f64,
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StageTime {
     pub stage: Stage,
@@ -73,6 +86,7 @@ impl Report {
             tiling: None,
             print: None,
             sla: None,
+            laser: None,
             stages: Vec::new(),
         }
     }
@@ -102,6 +116,15 @@ impl Report {
         }
         if let Some(s) = &self.sla {
             parts.push(format!("SLA {} layers, {:.0} min, resin {:.1} ml", s.layers, s.time_s / 60.0, s.resin_ml));
+        }
+        if let Some(l) = &self.laser {
+            parts.push(format!(
+                "laser sheet {} pieces, {} bridges, cut {:.0} mm, about {:.0} min",
+                l.pieces,
+                l.bridges,
+                l.cut_length_mm,
+                l.time_s / 60.0
+            ));
         }
         if parts.is_empty() { format!("{} target done", self.target) } else { parts.join("; ") }
     }

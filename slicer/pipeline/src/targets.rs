@@ -11,12 +11,11 @@ use crate::{Inputs, PipelineError, Resolved, stages};
 /// Whether this build can make `kind`; the error names what is missing.
 pub fn available(kind: TargetKind) -> Result<(), String> {
     let missing = match kind {
-        TargetKind::Tiling | TargetKind::Panel => return Ok(()),
-        TargetKind::Laser => "the laser stage (dualtile-laser)",
+        TargetKind::Tiling | TargetKind::Panel | TargetKind::Laser => return Ok(()),
         TargetKind::Shell => "the shell stage (dualtile-shell)",
     };
     Err(format!(
-        "the `{kind}` target needs {missing}, which this build does not have yet; available targets: tiling, panel"
+        "the `{kind}` target needs {missing}, which this build does not have yet; available targets: tiling, panel, laser"
     ))
 }
 
@@ -30,7 +29,7 @@ pub fn plan(spec: &DesignSpec, printer: &Printer) -> Vec<Stage> {
     match spec.target.kind {
         TargetKind::Tiling => vec![Stage::Tiling],
         TargetKind::Panel => [vec![Stage::Tiling, Stage::Pattern, Stage::Panel], make].concat(),
-        TargetKind::Laser => vec![Stage::Tiling, Stage::Pattern, Stage::Laser],
+        TargetKind::Laser => vec![Stage::Tiling, Stage::Laser],
         TargetKind::Shell => [vec![Stage::Tiling, Stage::Pattern, Stage::Shell], make].concat(),
     }
 }
@@ -91,6 +90,47 @@ pub fn panel(
     let files = job.out.write_dir(|dir| panel.write(dir).map_err(|e| PipelineError::io(dir, e)))?;
     report.artifacts.extend(files);
     make(spec, &panel.mesh, job, &mut report, run)?;
+    Ok(report)
+}
+
+/// `laser`: the tiling, then the one-piece sheet of `target.size_mm` (default 300 × 200 mm) with its bridges and
+/// kerf-compensated cut paths: cut.svg, cut.dxf, laser.json and preview.png. The laser stage places its own
+/// bridges, so the connector stage is not used; `[options.pattern] scale` scales the tiling on the sheet.
+pub fn laser(
+    spec: &DesignSpec,
+    inputs: &Inputs<'_>,
+    job: &Resolved<'_>,
+    run: &mut Tracker<'_>,
+) -> Result<Report, PipelineError> {
+    let (tiling, summary, names) = stages::tiling(&spec.shapes, inputs.files, &job.options.tiling, job.out, run)?;
+    let mut report = Report::empty(spec);
+    report.tiling = Some(summary);
+    report.artifacts = names;
+    run.begin(Stage::Laser)?;
+    let input =
+        |field: &str, message: String| PipelineError::Input { stage: Stage::Laser, field: field.into(), message };
+    let (Printer::Laser(cutter), Material::Sheet(sheet)) = (&job.printer.profile, &job.material.profile) else {
+        return Err(input(
+            "profile",
+            format!("`{}` with `{}` is not a laser cutter and a sheet", spec.profile, spec.material),
+        ));
+    };
+    let [width, height] = spec.target.size_mm.unwrap_or([300.0, 200.0]);
+    let options = dualtile_laser::LaserOptions::default()
+        .with_sheet(width, height)
+        .with_scale(job.options.pattern.scale.unwrap_or(1.0));
+    let sheet_job = dualtile_laser::LaserJob::plan(&tiling, cutter, &spec.material, sheet, &options)
+        .map_err(|e| input("target.size_mm", e.to_string()))?;
+    let files = job.out.write_dir(|dir| sheet_job.write(dir).map_err(|e| PipelineError::io(dir, e)))?;
+    report.artifacts.extend(files);
+    let figures = sheet_job.report();
+    report.laser = Some(crate::report::LaserSummary {
+        pieces: figures.piece_count,
+        bridges: figures.bridge_count,
+        min_bridge_width_mm: figures.min_bridge_width_mm,
+        cut_length_mm: figures.total_cut_length_mm,
+        time_s: figures.estimated_time_s,
+    });
     Ok(report)
 }
 

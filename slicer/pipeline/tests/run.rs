@@ -260,3 +260,61 @@ fn a_mesh_becomes_an_sl1_archive_on_an_sla_profile() {
     let archive = std::fs::read(out.path().join("part.sl1")).unwrap();
     assert!(archive.starts_with(b"PK\x03\x04"), "a zip archive");
 }
+
+#[test]
+fn a_laser_job_writes_the_cut_files_and_reports_two_pieces() {
+    let profiles = ProfileSet::builtin().unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let spec = design(
+        r#"
+kind = "design"
+name = "camel dog sheet"
+shapes = ["camel", "dog"]
+profile = "generic-co2-40w"
+material = "plywood-3mm"
+[target]
+kind = "laser"
+size_mm = [300.0, 200.0]
+[options.tiling]
+rule = "flip1"
+[options.pattern]
+scale = 0.5
+"#,
+    );
+    let stages = dualtile_pipeline::plan(&spec, &profiles).unwrap();
+    assert_eq!(stages, [Stage::Tiling, Stage::Laser]);
+    let inputs = Inputs { files: out.path(), profiles: &profiles };
+    let report =
+        dualtile_pipeline::run(&spec, &inputs, out.path(), Control::new(&|_| {}, &AtomicBool::new(false))).unwrap();
+    for name in ["cut.svg", "cut.dxf", "laser.json", "preview.png", "report.json"] {
+        assert!(report.artifacts.iter().any(|a| a == name), "{name} missing from {:?}", report.artifacts);
+    }
+    let laser = report.laser.as_ref().unwrap();
+    assert_eq!(laser.pieces, 2, "{laser:?}");
+    // The figures in report.json are the ones laser.json carries.
+    let written: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.path().join("laser.json")).unwrap()).unwrap();
+    assert_eq!(written["piece_count"], 2);
+    let cut = written["total_cut_length_mm"].as_f64().unwrap();
+    assert!((cut - laser.cut_length_mm).abs() < 1e-6 * cut.max(1.0), "{cut} vs {}", laser.cut_length_mm);
+    let dxf = std::fs::read_to_string(out.path().join("cut.dxf")).unwrap();
+    assert!(dxf.contains("AC1015") && dxf.contains("LWPOLYLINE"));
+    no_partial_files(out.path());
+    assert!(report.one_line().contains("2 pieces"), "{}", report.one_line());
+}
+
+#[test]
+fn every_shipped_job_spec_validates() {
+    let profiles = ProfileSet::builtin().unwrap();
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../jobs");
+    let mut seen = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            let spec = design(&std::fs::read_to_string(&path).unwrap());
+            dualtile_pipeline::validate(&spec, &profiles).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            seen += 1;
+        }
+    }
+    assert!(seen >= 2, "jobs/ ships the camel/dog panel and sheet");
+}
