@@ -157,7 +157,30 @@ pub fn cut(surface: &MappedSurface, pattern: &PeriodicPattern, options: &CutOpti
     }
     let judge = Judge::new(surface, options);
     let choice = judge.choose(pattern);
-    let domain = Region::from_even_odd(&boundary_rings(surface)?);
+    let poles = collapsed_rows(surface);
+    let mut domain = Region::from_even_odd(&boundary_rings(surface)?);
+    if let (Some(period), false) = (surface.u_period, poles.is_empty()) {
+        // The polar strips (between a pole's row and the next row of map points) are not cut or re-meshed: the
+        // map degenerates there. They come back below as fans from one pole vertex.
+        let strips: Vec<Polygon> = poles
+            .iter()
+            .filter_map(|pole| {
+                let (lo, hi) = if pole.row_v < pole.next_v {
+                    (pole.row_v - 1.0, pole.next_v)
+                } else {
+                    (pole.next_v, pole.row_v + 1.0)
+                };
+                Polygon::new(vec![
+                    Point::new(-1.0, lo),
+                    Point::new(period + 1.0, lo),
+                    Point::new(period + 1.0, hi),
+                    Point::new(-1.0, hi),
+                ])
+                .ok()
+            })
+            .collect();
+        domain = domain.difference(&Region::union_of(&strips));
+    }
     let holes = Region::union_of(&choice.accepted);
     let remaining = domain.difference(&holes);
     if remaining.is_empty() {
@@ -182,13 +205,17 @@ pub fn cut(surface: &MappedSurface, pattern: &PeriodicPattern, options: &CutOpti
             Some(period) if (p.x - period).abs() < SEAM_SNAP_MM => Point::new(period, p.y),
             _ => q,
         };
-        let mapped = judge.locator.map(q, 1e-6).ok_or_else(|| {
+        // Slack for the boolean grid's rounding at the map's outline (a relative 1e-3 of a face is ~µm).
+        let mapped = judge.locator.map(q, 1e-3).ok_or_else(|| {
             ShellError::Internal(format!("re-triangulated point ({:.4}, {:.4}) is off the surface map", p.x, p.y))
         })?;
         vertices.push(mapped);
     }
+    for pole in &poles {
+        close_pole(&points, &mut vertices, &mut triangles, pole);
+    }
     let mut mesh = Mesh { vertices, triangles };
-    // Seams of a wrapping map and poles (a row of map points on one 3D point) close here: the mapped copies agree
+    // Seams of a wrapping map close here (poles were closed by fans above): the mapped copies agree
     // to rounding, far below any distance between distinct vertices of the re-triangulation (≥ the grid step).
     let scale = mesh.bounds().map_or(1.0, |b| b.size().max_element().max(1.0));
     mesh.clean(1e-9 * scale);
@@ -198,6 +225,72 @@ pub fn cut(surface: &MappedSurface, pattern: &PeriodicPattern, options: &CutOpti
     };
     let boundary_loops = boundary_loop_count(&mesh);
     Ok(CutSurface { mesh, holes_cut: choice.unique, holes_dropped: choice.dropped, holes_uv, boundary_loops })
+}
+
+/// A row of map points that is one point in 3D (a pole of a surface of revolution), with the v of the next row.
+#[derive(Debug, Clone, Copy)]
+struct Pole {
+    row_v: f64,
+    next_v: f64,
+    point: Vec3,
+}
+
+/// Boundary rows of the map whose edges have no length in 3D (a sphere's poles, a bowl's bottom): on a wrapping
+/// map these are horizontal rows of the plane.
+fn collapsed_rows(surface: &MappedSurface) -> Vec<Pole> {
+    if surface.u_period.is_none() {
+        return Vec::new();
+    }
+    let scale = surface.mesh.bounds().map_or(1.0, |b| b.size().max_element().max(1.0));
+    let mut directed: HashSet<(u32, u32)> = HashSet::new();
+    for t in &surface.mesh.triangles {
+        for k in 0..3 {
+            directed.insert((t[k], t[(k + 1) % 3]));
+        }
+    }
+    let mut poles: Vec<Pole> = Vec::new();
+    for &(a, b) in &directed {
+        let (pa, pb) = (surface.mesh.vertices[a as usize], surface.mesh.vertices[b as usize]);
+        if directed.contains(&(b, a)) || pa.distance(pb) > 1e-9 * scale {
+            continue;
+        }
+        let (va, vb) = (surface.uv[a as usize][1], surface.uv[b as usize][1]);
+        if (va - vb).abs() > 1e-9 * scale || poles.iter().any(|p| (p.row_v - va).abs() < 1e-9 * scale) {
+            continue;
+        }
+        // The nearest other row, on the side the surface is.
+        let next_v = surface
+            .uv
+            .iter()
+            .map(|p| p[1])
+            .filter(|v| (v - va).abs() > 1e-6 * scale)
+            .min_by(|x, y| (x - va).abs().total_cmp(&(y - va).abs()))
+            .unwrap_or(va);
+        poles.push(Pole { row_v: va, next_v, point: pa });
+    }
+    poles
+}
+
+/// Closes the open row left at a pole's next row by a fan from one new vertex at the pole.
+fn close_pole(points: &[Point], vertices: &mut Vec<Vec3>, triangles: &mut Vec<[u32; 3]>, pole: &Pole) {
+    let mut directed: HashSet<(u32, u32)> = HashSet::new();
+    for t in triangles.iter() {
+        for k in 0..3 {
+            directed.insert((t[k], t[(k + 1) % 3]));
+        }
+    }
+    let near = |v: u32| points.get(v as usize).is_some_and(|p| (p.y - pole.next_v).abs() < 1e-3);
+    let mut open: Vec<(u32, u32)> =
+        directed.iter().copied().filter(|&(a, b)| !directed.contains(&(b, a)) && near(a) && near(b)).collect();
+    if open.is_empty() {
+        return;
+    }
+    open.sort_unstable();
+    let apex = vertices.len() as u32;
+    vertices.push(pole.point);
+    for (a, b) in open {
+        triangles.push([b, a, apex]);
+    }
 }
 
 /// The map's outline: its boundary edges chained into rings.

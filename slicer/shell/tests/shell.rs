@@ -53,7 +53,6 @@ fn an_open_cylinder_lampshade_becomes_one_closed_shell_with_a_tunnel_per_tile() 
 }
 
 #[test]
-#[ignore = "known bug: welding a pole row leaves non-manifold edges at the poles (issue 6, open)"]
 fn a_sphere_closes_around_its_wrap_and_keeps_its_polar_caps_solid() {
     let surface = Primitive::parse("sphere:60").unwrap().surface(4.0);
     let shell = make_shell(&surface, &tiling(), &coarse(25)).unwrap();
@@ -63,16 +62,16 @@ fn a_sphere_closes_around_its_wrap_and_keeps_its_polar_caps_solid() {
     let dir = tempfile::tempdir().unwrap();
     shell.write(dir.path(), 120).unwrap();
     check_written(dir.path(), 1.2, r.tiles_cut, 0);
-    // Every connector site is on the mid-surface sphere (radius 30).
+    // Every connector site is on the mid-surface sphere (radius 30), up to the sag of its 4 mm facets (a quad's
+    // diagonal of 5.7 mm sags 5.7² / (8·30) ≈ 0.13 mm below the sphere at its middle).
     for c in &shell.connectors {
-        assert!((c.length() - 30.0).abs() < 0.1, "{c}");
+        assert!((c.length() - 30.0).abs() < 0.2, "{c}");
     }
     // Seamless: the map reports no seam, and no hole straddling the wrap was lost.
     assert!(r.seams[0].starts_with("none"));
 }
 
 #[test]
-#[ignore = "known bug: welding a pole row leaves non-manifold edges at the poles (issue 6, open)"]
 fn a_bowl_and_a_vase_are_one_body_with_one_rim() {
     for (spec, tiles) in [("bowl:70", 15), ("vase:60x70", 15)] {
         let surface = Primitive::parse(spec).unwrap().surface(4.0);
