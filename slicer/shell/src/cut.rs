@@ -57,6 +57,79 @@ pub struct CutSurface {
     pub holes_uv: Vec<Polygon>,
     /// Boundary loops of the cut surface (holes plus the surface's own).
     pub boundary_loops: usize,
+    /// Vertices where two boundary loops touched (the boolean result's rings met at a point), split in two and
+    /// moved [`PINCH_GAP_MM`] apart so the side walls do not share an edge.
+    pub pinches: usize,
+}
+
+/// How far apart the copies of a pinch vertex are moved, each into its own fan of faces (mm).
+pub const PINCH_GAP_MM: f64 = 0.05;
+
+/// Splits every vertex whose faces form more than one fan (two boundary loops touching there) into one vertex per
+/// fan, each moved [`PINCH_GAP_MM`]/2 (at most a fifth of its shortest edge) toward its fan's middle. Returns how
+/// many vertices were split.
+pub fn separate_pinches(mesh: &mut Mesh) -> usize {
+    let mut faces_of: Vec<Vec<usize>> = vec![Vec::new(); mesh.vertices.len()];
+    for (t, tri) in mesh.triangles.iter().enumerate() {
+        for &v in tri {
+            faces_of[v as usize].push(t);
+        }
+    }
+    let mut split = 0;
+    for (v, faces) in faces_of.iter().enumerate() {
+        if faces.len() < 2 {
+            continue;
+        }
+        // Fans: faces around v joined when they share an edge through v.
+        let mut fan: Vec<usize> = (0..faces.len()).collect();
+        for i in 0..faces.len() {
+            for j in i + 1..faces.len() {
+                let (a, b) = (mesh.triangles[faces[i]], mesh.triangles[faces[j]]);
+                let shared = a.iter().filter(|&&x| x != v as u32 && b.contains(&x)).count();
+                if shared > 0 {
+                    let (ri, rj) = (root(&mut fan, i), root(&mut fan, j));
+                    fan[ri] = rj;
+                }
+            }
+        }
+        let roots: Vec<usize> = (0..faces.len()).map(|i| root(&mut fan, i)).collect();
+        let mut distinct: Vec<usize> = roots.clone();
+        distinct.sort_unstable();
+        distinct.dedup();
+        if distinct.len() < 2 {
+            continue;
+        }
+        split += 1;
+        let position = mesh.vertices[v];
+        for (k, &r) in distinct.iter().enumerate() {
+            let members: Vec<usize> = (0..faces.len()).filter(|&i| roots[i] == r).map(|i| faces[i]).collect();
+            let others: Vec<Vec3> = members
+                .iter()
+                .flat_map(|&t| mesh.triangles[t])
+                .filter(|&x| x != v as u32)
+                .map(|x| mesh.vertices[x as usize])
+                .collect();
+            let middle = others.iter().fold(Vec3::ZERO, |s, p| s + *p) / others.len().max(1) as f64;
+            let shortest = others.iter().map(|p| p.distance(position)).fold(f64::INFINITY, f64::min);
+            let step = (0.5 * PINCH_GAP_MM).min(0.2 * shortest);
+            let moved = position + (middle - position).normalize_or_zero() * step;
+            let index = if k == 0 {
+                mesh.vertices[v] = moved;
+                v as u32
+            } else {
+                mesh.vertices.push(moved);
+                (mesh.vertices.len() - 1) as u32
+            };
+            for t in members {
+                for x in &mut mesh.triangles[t] {
+                    if *x == v as u32 {
+                        *x = index;
+                    }
+                }
+            }
+        }
+    }
+    split
 }
 
 /// Which holes of `pattern` the surface can take.
@@ -219,12 +292,13 @@ pub fn cut(surface: &MappedSurface, pattern: &PeriodicPattern, options: &CutOpti
     // to rounding, far below any distance between distinct vertices of the re-triangulation (≥ the grid step).
     let scale = mesh.bounds().map_or(1.0, |b| b.size().max_element().max(1.0));
     mesh.clean(1e-9 * scale);
+    let pinches = separate_pinches(&mut mesh);
     let holes_uv: Vec<Polygon> = match surface.u_period {
         Some(period) => choice.accepted.iter().filter(|h| (0.0..period).contains(&h.centroid().x)).cloned().collect(),
         None => choice.accepted.clone(),
     };
     let boundary_loops = boundary_loop_count(&mesh);
-    Ok(CutSurface { mesh, holes_cut: choice.unique, holes_dropped: choice.dropped, holes_uv, boundary_loops })
+    Ok(CutSurface { mesh, holes_cut: choice.unique, holes_dropped: choice.dropped, holes_uv, boundary_loops, pinches })
 }
 
 /// A row of map points that is one point in 3D (a pole of a surface of revolution), with the v of the next row.
@@ -291,6 +365,15 @@ fn close_pole(points: &[Point], vertices: &mut Vec<Vec3>, triangles: &mut Vec<[u
     for (a, b) in open {
         triangles.push([b, a, apex]);
     }
+}
+
+fn root(fan: &mut [usize], i: usize) -> usize {
+    let mut r = i;
+    while fan[r] != r {
+        r = fan[r];
+    }
+    fan[i] = r;
+    r
 }
 
 /// The map's outline: its boundary edges chained into rings.
