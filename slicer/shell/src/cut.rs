@@ -265,7 +265,7 @@ pub fn cut(surface: &MappedSurface, pattern: &PeriodicPattern, options: &CutOpti
         match_seams(&mut rings, period);
     }
     let rings: Vec<Vec<Point>> = rings.iter().map(|r| densify(r, options.edge_mm, surface.u_period)).collect();
-    let (points, mut triangles) = triangulate(&rings, options.edge_mm)?;
+    let (points, mut triangles) = triangulate(&rings, options.edge_mm, |p| remaining.contains(p))?;
     let mut points = points;
     if let Some(period) = surface.u_period {
         close_seam(&mut points, &mut triangles, period);
@@ -504,7 +504,15 @@ fn densify(ring: &[Point], edge: f64, _period: Option<f64>) -> Vec<Point> {
 }
 
 /// Refined constrained Delaunay triangulation of the area inside `rings` (odd winding), triangles counter-clockwise.
-fn triangulate(rings: &[Vec<Point>], edge: f64) -> Result<(Vec<Point>, Vec<[u32; 3]>), ShellError> {
+///
+/// Faces are kept by whether their centroid is `inside` the region, not by spade's outer-face flood fill: that fill
+/// counts constraint crossings, and rings that touch at a point (a hole notching the seam next to another) can
+/// leak it into the region and drop a whole patch of faces.
+fn triangulate(
+    rings: &[Vec<Point>],
+    edge: f64,
+    inside: impl Fn(Point) -> bool,
+) -> Result<(Vec<Point>, Vec<[u32; 3]>), ShellError> {
     let mut cdt: ConstrainedDelaunayTriangulation<Point2<f64>> = ConstrainedDelaunayTriangulation::new();
     let insert_error = |e: spade::InsertionError| ShellError::Internal(format!("triangulation: {e:?}"));
     let mut boundary_points = 0;
@@ -529,12 +537,15 @@ fn triangulate(rings: &[Vec<Point>], edge: f64) -> Result<(Vec<Point>, Vec<[u32;
             .exclude_outer_faces(true)
             .with_max_additional_vertices(budget),
     );
-    let excluded: HashSet<usize> = result.excluded_faces.iter().map(spade::internals::FixedHandleImpl::index).collect();
+    let _ = result;
     let points: Vec<Point> = cdt.vertices().map(|v| Point::new(v.position().x, v.position().y)).collect();
     let triangles = cdt
         .inner_faces()
-        .filter(|f| !excluded.contains(&f.fix().index()))
         .map(|f| f.vertices().map(|v| v.fix().index() as u32))
+        .filter(|t| {
+            let c = (points[t[0] as usize] + points[t[1] as usize] + points[t[2] as usize]) / 3.0;
+            inside(c)
+        })
         .collect();
     Ok((points, triangles))
 }

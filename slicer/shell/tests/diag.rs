@@ -55,6 +55,15 @@ fn print_merged_holes_on_the_100_mm_sphere() {
             println!("vertex {v} at {:?} has {} outgoing open edges", c.mesh.vertices[*v as usize], n.len());
         }
     }
+    let on_seam = |v: u32| {
+        let p = c.mesh.vertices[v as usize];
+        p.y.abs() < 1e-6 && p.x > 0.0
+    };
+    for &(a, b) in &open {
+        if on_seam(a) && on_seam(b) {
+            println!("open seam edge {:?} -> {:?}", c.mesh.vertices[a as usize], c.mesh.vertices[b as usize]);
+        }
+    }
     let mut small = Vec::new();
     let mut seen = std::collections::HashSet::new();
     for &(a, _) in &open {
