@@ -101,7 +101,7 @@ fn a_period_in_mm_sets_the_scale_and_wraps_exactly() {
 
 /// The README's sphere at full resolution: `cargo test --release -p dualtile-shell -- --ignored`.
 #[test]
-#[ignore = "full-resolution 100 mm sphere; fails today: closed and manifold, but genus is one short (two holes share a boundary loop at the wrap seam)"]
+#[ignore = "full-resolution 100 mm sphere; fails today: closed, manifold, right genus, but a 0.13 mm thin spot at a pinch on the wrap seam"]
 fn the_100_mm_sphere_with_about_150_tiles_is_one_closed_shell() {
     let surface = Primitive::parse("sphere:100").unwrap().surface(2.0);
     let mut options = ShellOptions::default();
