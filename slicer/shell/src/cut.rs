@@ -57,6 +57,79 @@ pub struct CutSurface {
     pub holes_uv: Vec<Polygon>,
     /// Boundary loops of the cut surface (holes plus the surface's own).
     pub boundary_loops: usize,
+    /// Vertices where two boundary loops touched (the boolean result's rings met at a point), split in two and
+    /// moved [`PINCH_GAP_MM`] apart so the side walls do not share an edge.
+    pub pinches: usize,
+}
+
+/// How far apart the copies of a pinch vertex are moved, each into its own fan of faces (mm).
+pub const PINCH_GAP_MM: f64 = 0.05;
+
+/// Splits every vertex whose faces form more than one fan (two boundary loops touching there) into one vertex per
+/// fan, each moved [`PINCH_GAP_MM`]/2 (at most a fifth of its shortest edge) toward its fan's middle. Returns how
+/// many vertices were split.
+pub fn separate_pinches(mesh: &mut Mesh) -> usize {
+    let mut faces_of: Vec<Vec<usize>> = vec![Vec::new(); mesh.vertices.len()];
+    for (t, tri) in mesh.triangles.iter().enumerate() {
+        for &v in tri {
+            faces_of[v as usize].push(t);
+        }
+    }
+    let mut split = 0;
+    for (v, faces) in faces_of.iter().enumerate() {
+        if faces.len() < 2 {
+            continue;
+        }
+        // Fans: faces around v joined when they share an edge through v.
+        let mut fan: Vec<usize> = (0..faces.len()).collect();
+        for i in 0..faces.len() {
+            for j in i + 1..faces.len() {
+                let (a, b) = (mesh.triangles[faces[i]], mesh.triangles[faces[j]]);
+                let shared = a.iter().filter(|&&x| x != v as u32 && b.contains(&x)).count();
+                if shared > 0 {
+                    let (ri, rj) = (root(&mut fan, i), root(&mut fan, j));
+                    fan[ri] = rj;
+                }
+            }
+        }
+        let roots: Vec<usize> = (0..faces.len()).map(|i| root(&mut fan, i)).collect();
+        let mut distinct: Vec<usize> = roots.clone();
+        distinct.sort_unstable();
+        distinct.dedup();
+        if distinct.len() < 2 {
+            continue;
+        }
+        split += 1;
+        let position = mesh.vertices[v];
+        for (k, &r) in distinct.iter().enumerate() {
+            let members: Vec<usize> = (0..faces.len()).filter(|&i| roots[i] == r).map(|i| faces[i]).collect();
+            let others: Vec<Vec3> = members
+                .iter()
+                .flat_map(|&t| mesh.triangles[t])
+                .filter(|&x| x != v as u32)
+                .map(|x| mesh.vertices[x as usize])
+                .collect();
+            let middle = others.iter().fold(Vec3::ZERO, |s, p| s + *p) / others.len().max(1) as f64;
+            let shortest = others.iter().map(|p| p.distance(position)).fold(f64::INFINITY, f64::min);
+            let step = (0.5 * PINCH_GAP_MM).min(0.2 * shortest);
+            let moved = position + (middle - position).normalize_or_zero() * step;
+            let index = if k == 0 {
+                mesh.vertices[v] = moved;
+                v as u32
+            } else {
+                mesh.vertices.push(moved);
+                (mesh.vertices.len() - 1) as u32
+            };
+            for t in members {
+                for x in &mut mesh.triangles[t] {
+                    if *x == v as u32 {
+                        *x = index;
+                    }
+                }
+            }
+        }
+    }
+    split
 }
 
 /// Which holes of `pattern` the surface can take.
@@ -157,7 +230,30 @@ pub fn cut(surface: &MappedSurface, pattern: &PeriodicPattern, options: &CutOpti
     }
     let judge = Judge::new(surface, options);
     let choice = judge.choose(pattern);
-    let domain = Region::from_even_odd(&boundary_rings(surface)?);
+    let poles = collapsed_rows(surface);
+    let mut domain = Region::from_even_odd(&boundary_rings(surface)?);
+    if let (Some(period), false) = (surface.u_period, poles.is_empty()) {
+        // The polar strips (between a pole's row and the next row of map points) are not cut or re-meshed: the
+        // map degenerates there. They come back below as fans from one pole vertex.
+        let strips: Vec<Polygon> = poles
+            .iter()
+            .filter_map(|pole| {
+                let (lo, hi) = if pole.row_v < pole.next_v {
+                    (pole.row_v - 1.0, pole.next_v)
+                } else {
+                    (pole.next_v, pole.row_v + 1.0)
+                };
+                Polygon::new(vec![
+                    Point::new(-1.0, lo),
+                    Point::new(period + 1.0, lo),
+                    Point::new(period + 1.0, hi),
+                    Point::new(-1.0, hi),
+                ])
+                .ok()
+            })
+            .collect();
+        domain = domain.difference(&Region::union_of(&strips));
+    }
     let holes = Region::union_of(&choice.accepted);
     let remaining = domain.difference(&holes);
     if remaining.is_empty() {
@@ -169,7 +265,7 @@ pub fn cut(surface: &MappedSurface, pattern: &PeriodicPattern, options: &CutOpti
         match_seams(&mut rings, period);
     }
     let rings: Vec<Vec<Point>> = rings.iter().map(|r| densify(r, options.edge_mm, surface.u_period)).collect();
-    let (points, mut triangles) = triangulate(&rings, options.edge_mm)?;
+    let (points, mut triangles) = triangulate(&rings, options.edge_mm, |p| remaining.contains(p))?;
     let mut points = points;
     if let Some(period) = surface.u_period {
         close_seam(&mut points, &mut triangles, period);
@@ -182,22 +278,102 @@ pub fn cut(surface: &MappedSurface, pattern: &PeriodicPattern, options: &CutOpti
             Some(period) if (p.x - period).abs() < SEAM_SNAP_MM => Point::new(period, p.y),
             _ => q,
         };
-        let mapped = judge.locator.map(q, 1e-6).ok_or_else(|| {
+        // Slack for the boolean grid's rounding at the map's outline (a relative 1e-3 of a face is ~µm).
+        let mapped = judge.locator.map(q, 1e-3).ok_or_else(|| {
             ShellError::Internal(format!("re-triangulated point ({:.4}, {:.4}) is off the surface map", p.x, p.y))
         })?;
         vertices.push(mapped);
     }
+    for pole in &poles {
+        close_pole(&points, &mut vertices, &mut triangles, pole);
+    }
     let mut mesh = Mesh { vertices, triangles };
-    // Seams of a wrapping map and poles (a row of map points on one 3D point) close here: the mapped copies agree
+    // Seams of a wrapping map close here (poles were closed by fans above): the mapped copies agree
     // to rounding, far below any distance between distinct vertices of the re-triangulation (≥ the grid step).
     let scale = mesh.bounds().map_or(1.0, |b| b.size().max_element().max(1.0));
     mesh.clean(1e-9 * scale);
+    let pinches = separate_pinches(&mut mesh);
     let holes_uv: Vec<Polygon> = match surface.u_period {
         Some(period) => choice.accepted.iter().filter(|h| (0.0..period).contains(&h.centroid().x)).cloned().collect(),
         None => choice.accepted.clone(),
     };
     let boundary_loops = boundary_loop_count(&mesh);
-    Ok(CutSurface { mesh, holes_cut: choice.unique, holes_dropped: choice.dropped, holes_uv, boundary_loops })
+    Ok(CutSurface { mesh, holes_cut: choice.unique, holes_dropped: choice.dropped, holes_uv, boundary_loops, pinches })
+}
+
+/// A row of map points that is one point in 3D (a pole of a surface of revolution), with the v of the next row.
+#[derive(Debug, Clone, Copy)]
+struct Pole {
+    row_v: f64,
+    next_v: f64,
+    point: Vec3,
+}
+
+/// Boundary rows of the map whose edges have no length in 3D (a sphere's poles, a bowl's bottom): on a wrapping
+/// map these are horizontal rows of the plane.
+fn collapsed_rows(surface: &MappedSurface) -> Vec<Pole> {
+    if surface.u_period.is_none() {
+        return Vec::new();
+    }
+    let scale = surface.mesh.bounds().map_or(1.0, |b| b.size().max_element().max(1.0));
+    let mut directed: HashSet<(u32, u32)> = HashSet::new();
+    for t in &surface.mesh.triangles {
+        for k in 0..3 {
+            directed.insert((t[k], t[(k + 1) % 3]));
+        }
+    }
+    let mut poles: Vec<Pole> = Vec::new();
+    for &(a, b) in &directed {
+        let (pa, pb) = (surface.mesh.vertices[a as usize], surface.mesh.vertices[b as usize]);
+        if directed.contains(&(b, a)) || pa.distance(pb) > 1e-9 * scale {
+            continue;
+        }
+        let (va, vb) = (surface.uv[a as usize][1], surface.uv[b as usize][1]);
+        if (va - vb).abs() > 1e-9 * scale || poles.iter().any(|p| (p.row_v - va).abs() < 1e-9 * scale) {
+            continue;
+        }
+        // The nearest other row, on the side the surface is.
+        let next_v = surface
+            .uv
+            .iter()
+            .map(|p| p[1])
+            .filter(|v| (v - va).abs() > 1e-6 * scale)
+            .min_by(|x, y| (x - va).abs().total_cmp(&(y - va).abs()))
+            .unwrap_or(va);
+        poles.push(Pole { row_v: va, next_v, point: pa });
+    }
+    poles
+}
+
+/// Closes the open row left at a pole's next row by a fan from one new vertex at the pole.
+fn close_pole(points: &[Point], vertices: &mut Vec<Vec3>, triangles: &mut Vec<[u32; 3]>, pole: &Pole) {
+    let mut directed: HashSet<(u32, u32)> = HashSet::new();
+    for t in triangles.iter() {
+        for k in 0..3 {
+            directed.insert((t[k], t[(k + 1) % 3]));
+        }
+    }
+    let near = |v: u32| points.get(v as usize).is_some_and(|p| (p.y - pole.next_v).abs() < 1e-3);
+    let mut open: Vec<(u32, u32)> =
+        directed.iter().copied().filter(|&(a, b)| !directed.contains(&(b, a)) && near(a) && near(b)).collect();
+    if open.is_empty() {
+        return;
+    }
+    open.sort_unstable();
+    let apex = vertices.len() as u32;
+    vertices.push(pole.point);
+    for (a, b) in open {
+        triangles.push([b, a, apex]);
+    }
+}
+
+fn root(fan: &mut [usize], i: usize) -> usize {
+    let mut r = i;
+    while fan[r] != r {
+        r = fan[r];
+    }
+    fan[i] = r;
+    r
 }
 
 /// The map's outline: its boundary edges chained into rings.
@@ -328,7 +504,15 @@ fn densify(ring: &[Point], edge: f64, _period: Option<f64>) -> Vec<Point> {
 }
 
 /// Refined constrained Delaunay triangulation of the area inside `rings` (odd winding), triangles counter-clockwise.
-fn triangulate(rings: &[Vec<Point>], edge: f64) -> Result<(Vec<Point>, Vec<[u32; 3]>), ShellError> {
+///
+/// Faces are kept by whether their centroid is `inside` the region, not by spade's outer-face flood fill: that fill
+/// counts constraint crossings, and rings that touch at a point (a hole notching the seam next to another) can
+/// leak it into the region and drop a whole patch of faces.
+fn triangulate(
+    rings: &[Vec<Point>],
+    edge: f64,
+    inside: impl Fn(Point) -> bool,
+) -> Result<(Vec<Point>, Vec<[u32; 3]>), ShellError> {
     let mut cdt: ConstrainedDelaunayTriangulation<Point2<f64>> = ConstrainedDelaunayTriangulation::new();
     let insert_error = |e: spade::InsertionError| ShellError::Internal(format!("triangulation: {e:?}"));
     let mut boundary_points = 0;
@@ -353,12 +537,15 @@ fn triangulate(rings: &[Vec<Point>], edge: f64) -> Result<(Vec<Point>, Vec<[u32;
             .exclude_outer_faces(true)
             .with_max_additional_vertices(budget),
     );
-    let excluded: HashSet<usize> = result.excluded_faces.iter().map(spade::internals::FixedHandleImpl::index).collect();
+    let _ = result;
     let points: Vec<Point> = cdt.vertices().map(|v| Point::new(v.position().x, v.position().y)).collect();
     let triangles = cdt
         .inner_faces()
-        .filter(|f| !excluded.contains(&f.fix().index()))
         .map(|f| f.vertices().map(|v| v.fix().index() as u32))
+        .filter(|t| {
+            let c = (points[t[0] as usize] + points[t[1] as usize] + points[t[2] as usize]) / 3.0;
+            inside(c)
+        })
         .collect();
     Ok((points, triangles))
 }
