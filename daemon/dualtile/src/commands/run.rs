@@ -103,6 +103,16 @@ fn print_summary(report: &Report, out: &Path) {
             s.resin_ml
         );
     }
+    if let Some(l) = &report.laser {
+        println!(
+            "  laser:      {} pieces, {} bridges (narrowest {:.2} mm), cut {:.0} mm, estimated {:.1} min",
+            l.pieces,
+            l.bridges,
+            l.min_bridge_width_mm.unwrap_or(0.0),
+            l.cut_length_mm,
+            l.time_s / 60.0
+        );
+    }
     let times: Vec<String> = report.stages.iter().map(|s| format!("{} {:.1} s", s.stage, s.seconds)).collect();
     println!("  stages:     {}", times.join(", "));
 }
