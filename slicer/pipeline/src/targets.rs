@@ -34,6 +34,20 @@ pub fn plan(spec: &DesignSpec, printer: &Printer) -> Vec<Stage> {
     }
 }
 
+/// The first stage of every target: the tiling, its files, and a report that already carries them.
+fn tiled(
+    spec: &DesignSpec,
+    inputs: &Inputs<'_>,
+    job: &Resolved<'_>,
+    run: &mut Tracker<'_>,
+) -> Result<(dualtile_tiling::Tiling, Report), PipelineError> {
+    let (tiling, summary, names) = stages::tiling(&spec.shapes, inputs.files, &job.options.tiling, job.out, run)?;
+    let mut report = Report::empty(spec);
+    report.tiling = Some(summary);
+    report.artifacts = names;
+    Ok((tiling, report))
+}
+
 /// `tiling`: the tiling files only.
 pub fn tiling(
     spec: &DesignSpec,
@@ -41,11 +55,7 @@ pub fn tiling(
     job: &Resolved<'_>,
     run: &mut Tracker<'_>,
 ) -> Result<Report, PipelineError> {
-    let (_, summary, names) = stages::tiling(&spec.shapes, inputs.files, &job.options.tiling, job.out, run)?;
-    let mut report = Report::empty(spec);
-    report.tiling = Some(summary);
-    report.artifacts = names;
-    Ok(report)
+    tiled(spec, inputs, job, run).map(|(_, report)| report)
 }
 
 /// `panel`: the tiling, its connectors, a flat panel of `target.size_mm`
@@ -57,10 +67,7 @@ pub fn panel(
     job: &Resolved<'_>,
     run: &mut Tracker<'_>,
 ) -> Result<Report, PipelineError> {
-    let (tiling, summary, names) = stages::tiling(&spec.shapes, inputs.files, &job.options.tiling, job.out, run)?;
-    let mut report = Report::empty(spec);
-    report.tiling = Some(summary);
-    report.artifacts = names;
+    let (tiling, mut report) = tiled(spec, inputs, job, run)?;
     run.begin(Stage::Pattern)?;
     let mut options = dualtile_pattern::PatternOptions::for_profile(&job.printer.profile, Some(&job.material.profile));
     if let Some(width) = job.options.pattern.connector_width_mm {
@@ -102,10 +109,7 @@ pub fn laser(
     job: &Resolved<'_>,
     run: &mut Tracker<'_>,
 ) -> Result<Report, PipelineError> {
-    let (tiling, summary, names) = stages::tiling(&spec.shapes, inputs.files, &job.options.tiling, job.out, run)?;
-    let mut report = Report::empty(spec);
-    report.tiling = Some(summary);
-    report.artifacts = names;
+    let (tiling, mut report) = tiled(spec, inputs, job, run)?;
     run.begin(Stage::Laser)?;
     let input =
         |field: &str, message: String| PipelineError::Input { stage: Stage::Laser, field: field.into(), message };
