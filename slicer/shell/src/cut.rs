@@ -53,6 +53,8 @@ pub struct CutSurface {
     pub holes_cut: usize,
     /// Holes of the pattern over the surface that were left solid (too stretched, or too near a boundary).
     pub holes_dropped: usize,
+    /// Of those, the ones too near the map's outline (a rim, or a closed model's seam).
+    pub holes_dropped_at_boundary: usize,
     /// The holes cut, in the parameter plane (one copy each).
     pub holes_uv: Vec<Polygon>,
     /// Boundary loops of the cut surface (holes plus the surface's own).
@@ -139,18 +141,36 @@ pub struct HoleChoice {
     /// Accepted holes counted once (a wrapping map sees each hole near the seam twice).
     pub unique: usize,
     pub dropped: usize,
+    pub dropped_at_boundary: usize,
 }
+
+const DIAGONAL: f64 = std::f64::consts::FRAC_1_SQRT_2;
+/// Where a hole's margin is sampled around each of its points.
+const DIRECTIONS: [Point; 8] = [
+    Point::X,
+    Point::Y,
+    Point::NEG_X,
+    Point::NEG_Y,
+    Point::new(DIAGONAL, DIAGONAL),
+    Point::new(-DIAGONAL, DIAGONAL),
+    Point::new(DIAGONAL, -DIAGONAL),
+    Point::new(-DIAGONAL, -DIAGONAL),
+];
 
 struct Judge<'a> {
     surface: &'a MappedSurface,
     locator: Locator<'a>,
     stretch: Vec<FaceStretch>,
     options: &'a CutOptions,
+    /// A non-wrapping map's outline, which no hole may come within the margin of (sampling around the hole
+    /// alone can miss a narrow notch of the outline, such as a seam's tip).
+    outline: Option<crate::from_model::Outline>,
 }
 
 impl<'a> Judge<'a> {
     fn new(surface: &'a MappedSurface, options: &'a CutOptions) -> Self {
-        Self { surface, locator: Locator::new(surface), stretch: surface.stretch(), options }
+        let outline = surface.u_period.is_none().then(|| crate::from_model::Outline::new(surface));
+        Self { surface, locator: Locator::new(surface), stretch: surface.stretch(), options, outline }
     }
 
     fn wrap(&self, p: Point) -> Point {
@@ -169,26 +189,26 @@ impl<'a> Judge<'a> {
     fn accepts(&self, hole: &Polygon) -> bool {
         let m = self.options.margin_mm;
         let ring: Vec<Point> = hole.points().to_vec();
-        let diagonal = std::f64::consts::FRAC_1_SQRT_2;
-        let directions = [
-            Point::X,
-            Point::Y,
-            -Point::X,
-            -Point::Y,
-            Point::new(diagonal, diagonal),
-            Point::new(-diagonal, diagonal),
-            Point::new(diagonal, -diagonal),
-            Point::new(-diagonal, -diagonal),
-        ];
         ring.iter().all(|&p| self.faithful(p))
-            && ring.iter().all(|&p| directions.iter().all(|&d| self.faithful(p + d * m)))
+            && ring.iter().all(|&p| DIRECTIONS.iter().all(|&d| self.faithful(p + d * m)))
             && self.faithful(hole.centroid())
+            && self.outline.as_ref().is_none_or(|o| o.clear(hole, m))
+    }
+
+    /// Whether a hole is (also) refused for coming within the margin of the map's outline.
+    fn near_outline(&self, hole: &Polygon) -> bool {
+        let m = self.options.margin_mm;
+        self.outline.as_ref().is_some_and(|o| !o.clear(hole, m))
+            || hole
+                .points()
+                .iter()
+                .any(|&p| DIRECTIONS.iter().any(|&d| self.locator.locate(self.wrap(p + d * m), 1e-9).is_none()))
     }
 
     fn choose(&self, pattern: &PeriodicPattern) -> HoleChoice {
         let bbox = BoundingBox::from_points(&self.surface.uv.iter().map(|p| Point::from_array(*p)).collect::<Vec<_>>());
         let mut accepted = Vec::new();
-        let (mut unique, mut dropped) = (0, 0);
+        let (mut unique, mut dropped, mut dropped_at_boundary) = (0, 0, 0);
         for hole in pattern.instances_within(bbox) {
             let c = hole.centroid();
             let counted = match self.surface.u_period {
@@ -200,9 +220,10 @@ impl<'a> Judge<'a> {
                 accepted.push(hole);
             } else if counted && bbox.contains(c) {
                 dropped += 1;
+                dropped_at_boundary += usize::from(self.near_outline(&hole));
             }
         }
-        HoleChoice { accepted, unique, dropped }
+        HoleChoice { accepted, unique, dropped, dropped_at_boundary }
     }
 }
 
@@ -292,13 +313,25 @@ pub fn cut(surface: &MappedSurface, pattern: &PeriodicPattern, options: &CutOpti
     // to rounding, far below any distance between distinct vertices of the re-triangulation (≥ the grid step).
     let scale = mesh.bounds().map_or(1.0, |b| b.size().max_element().max(1.0));
     mesh.clean(1e-9 * scale);
+    if surface.u_period.is_none() {
+        // A closed model's seam: both sides were re-triangulated on their own; close it before anything else.
+        crate::from_model::zip_seams(&mut mesh);
+    }
     let pinches = separate_pinches(&mut mesh);
     let holes_uv: Vec<Polygon> = match surface.u_period {
         Some(period) => choice.accepted.iter().filter(|h| (0.0..period).contains(&h.centroid().x)).cloned().collect(),
         None => choice.accepted.clone(),
     };
     let boundary_loops = boundary_loop_count(&mesh);
-    Ok(CutSurface { mesh, holes_cut: choice.unique, holes_dropped: choice.dropped, holes_uv, boundary_loops, pinches })
+    Ok(CutSurface {
+        mesh,
+        holes_cut: choice.unique,
+        holes_dropped: choice.dropped,
+        holes_dropped_at_boundary: choice.dropped_at_boundary,
+        holes_uv,
+        boundary_loops,
+        pinches,
+    })
 }
 
 /// A row of map points that is one point in 3D (a pole of a surface of revolution), with the v of the next row.

@@ -3,7 +3,8 @@
 //!
 //! Stages, each a function of its input and options:
 //! 1. a [`MappedSurface`]: a built-in surface of revolution with its exact, seamless map ([`Primitive`]), or (once
-//!    the parametrisation stage lands) a user's model, loaded and repaired by [`load_model`];
+//!    a user's model, loaded and repaired by [`load_model`] and flattened by [`map_model`] (cut open along a
+//!    seam if closed, and zipped shut again after the cut);
 //! 2. a [`Placement`] of the tiling in the map's plane, from a target tile count or a period, snapped so that the
 //!    pattern wraps around a surface of revolution with no seam;
 //! 3. the holes as a `PeriodicPattern` ([`pattern::hollow_islands`] until the connector stage's pattern lands),
@@ -14,6 +15,7 @@
 //! midsurface.json.
 pub mod check;
 pub mod cut;
+pub mod from_model;
 mod model;
 pub mod output;
 pub mod pattern;
@@ -30,6 +32,8 @@ use serde::Serialize;
 
 pub use check::{BodyReport, body_report, min_thickness};
 pub use cut::{CutOptions, CutSurface, cut};
+pub use dualtile_param::ParamOptions;
+pub use from_model::{ModelSummary, ModelSurface, make_model_shell, map_model, parse_seam_direction};
 pub use model::{ModelReport, load_model, repair};
 pub use output::{DistortionSummary, ShellReport};
 pub use placement::{Placement, Scale};

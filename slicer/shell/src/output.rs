@@ -41,6 +41,9 @@ pub struct ShellReport {
     pub tiles_cut: usize,
     /// Hollow tiles over the surface left solid (the map stretches too much there, or a rim is too near).
     pub tiles_left_solid: usize,
+    /// Of those, the ones left solid because they came within the margin of the map's outline (a closed model's
+    /// seam, an open surface's rim).
+    pub tiles_left_solid_at_boundary: usize,
     pub seams: Vec<String>,
     pub placement: Option<Placement>,
     pub wall_mm: f64,
@@ -58,6 +61,8 @@ pub struct ShellReport {
     pub boundary_loops: usize,
     pub body: BodyReport,
     pub paper_sphere: PaperReference,
+    /// How a user's model was repaired and mapped (absent for primitives).
+    pub model: Option<crate::ModelSummary>,
 }
 
 impl ShellReport {
@@ -94,6 +99,7 @@ impl ShellReport {
         Self {
             tiles_cut: cut.holes_cut,
             tiles_left_solid: cut.holes_dropped,
+            tiles_left_solid_at_boundary: cut.holes_dropped_at_boundary,
             seams: surface.seams.clone(),
             placement,
             wall_mm: options.wall_mm,
@@ -108,6 +114,7 @@ impl ShellReport {
             boundary_loops: cut.boundary_loops,
             body: *body,
             paper_sphere: PAPER_SPHERE,
+            model: None,
         }
     }
 }

@@ -2,7 +2,9 @@
 use std::path::PathBuf;
 
 use clap::Args;
-use dualtile_shell::{Primitive, Scale, ShellOptions, load_model, make_shell};
+use dualtile_shell::{
+    Primitive, Scale, ShellOptions, load_model, make_model_shell, make_shell, map_model, parse_seam_direction,
+};
 use dualtile_tiling::Tiling;
 
 use crate::failure::Failure;
@@ -32,8 +34,9 @@ pub struct ShellArgs {
     /// Wall thickness (mm) instead of the profile's.
     #[arg(long)]
     pub wall: Option<f64>,
-    /// Where a closed model's seam goes: bottom, top, +x, -x, +y, -y (models only; primitives wrap seamlessly).
-    #[arg(long, default_value = "bottom")]
+    /// Where a closed model's seam goes: an axis (-z, the bottom, is the default; +x, y, ...), bottom, top, or a
+    /// direction x,y,z (models only; primitives wrap seamlessly, open models need no seam).
+    #[arg(long, default_value = "-z", allow_hyphen_values = true)]
     pub seam: String,
     /// Longest triangle edge of the re-meshed surface (mm).
     #[arg(long, default_value_t = 2.0)]
@@ -60,21 +63,30 @@ pub fn run(args: &ShellArgs) -> Result<(), Failure> {
         (None, None) => Scale::Tiles(150),
     };
     options.cut.edge_mm = args.edge;
-    let surface = match (&args.primitive, &args.model) {
-        (Some(spec), _) => Primitive::parse(spec).map_err(Failure::user)?.surface(args.edge),
+    let shell = match (&args.primitive, &args.model) {
+        (Some(spec), _) => {
+            let surface = Primitive::parse(spec).map_err(Failure::user)?.surface(args.edge);
+            make_shell(&surface, &tiling, &options).map_err(Failure::user)?
+        }
         (None, Some(path)) => {
-            let (_mesh, report) = load_model(path).map_err(Failure::user)?;
-            tracing::info!(?report, seam = %args.seam, "model checked");
-            return Err(Failure::user(format!(
-                "{}: the model is readable ({} triangles after repair), but mapping an arbitrary model onto the \
-                 plane needs the parametrisation stage, which this build does not have yet; use --primitive",
-                path.display(),
-                report.triangles
-            )));
+            let mut param = dualtile_shell::ParamOptions::default();
+            param.seam_direction = parse_seam_direction(&args.seam).map_err(Failure::user)?;
+            let (mesh, report) = load_model(path).map_err(Failure::user)?;
+            if report.unit_scale != 1.0 {
+                eprintln!(
+                    "note: {} looked like it was not in millimetres; scaled by {}",
+                    path.display(),
+                    report.unit_scale
+                );
+            }
+            tracing::info!(?report, "model checked");
+            let model = map_model(&mesh, Some(report), &param, options.wall_mm)
+                .map_err(|e| Failure::user(format!("{}: {e}", path.display())))?;
+            make_model_shell(&model, &tiling, &options)
+                .map_err(|e| Failure::user(format!("{}: {e}", path.display())))?
         }
         (None, None) => unreachable!("clap requires --model or --primitive"),
     };
-    let shell = make_shell(&surface, &tiling, &options).map_err(Failure::user)?;
     shell.write(&args.out, options.render_px).map_err(Failure::user)?;
     let r = &shell.report;
     println!(
