@@ -40,6 +40,9 @@ pub struct ParamOptions {
     /// How strongly a seam path avoids height (distance against `seam_direction`): an edge at the top costs
     /// `1 + seam_height_weight` times its length, one at the bottom its length. Default 4.
     pub seam_height_weight: f64,
+    /// A seam branch that lowers the 95th-percentile stretch by less than this fraction is the last: more seam
+    /// would cut the model up for little gain. Default 0.03; 0 keeps branching up to `max_seam_branches`.
+    pub min_branch_gain: f64,
 }
 
 impl Default for ParamOptions {
@@ -51,6 +54,7 @@ impl Default for ParamOptions {
             max_seam_branches: 6,
             target_stretch: 1.5,
             seam_height_weight: 4.0,
+            min_branch_gain: 0.03,
         }
     }
 }
@@ -73,6 +77,9 @@ impl ParamOptions {
                 "seam_height_weight {} must be a number ≥ 0",
                 self.seam_height_weight
             )));
+        }
+        if !(self.min_branch_gain.is_finite() && (0.0..1.0).contains(&self.min_branch_gain)) {
+            return Err(ParamError::Options(format!("min_branch_gain {} must be in [0, 1)", self.min_branch_gain)));
         }
         Ok(())
     }

@@ -19,10 +19,6 @@ use crate::{ParamError, ParamOptions, Parametrisation, flatten};
 /// ARAP iterations of a flattening that only decides where the next seam branch goes.
 const TRIAL_ITERATIONS: usize = 25;
 
-/// A branch that lowers the 95th-percentile stretch by less than this fraction is the last: more seam would cut
-/// the model up for little gain (a sphere cannot flatten isometrically however it is cut).
-const MIN_BRANCH_GAIN: f64 = 0.03;
-
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Entry {
     cost: f64,
@@ -190,7 +186,8 @@ pub(crate) fn parametrise_closed(mesh: &Mesh, options: &ParamOptions) -> Result<
         let next = flatten(mesh, cut(mesh, &seam.edges), seam.list(), &trial)?;
         let gain = 1.0 - next.summary.stretch_p95 / result.summary.stretch_p95;
         result = next;
-        if gain < MIN_BRANCH_GAIN {
+        // A sphere cannot flatten isometrically however it is cut: past some point more seam buys little.
+        if gain < options.min_branch_gain {
             break;
         }
     }

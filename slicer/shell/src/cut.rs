@@ -315,7 +315,7 @@ pub fn cut(surface: &MappedSurface, pattern: &PeriodicPattern, options: &CutOpti
     mesh.clean(1e-9 * scale);
     if surface.u_period.is_none() {
         // A closed model's seam: both sides were re-triangulated on their own; close it before anything else.
-        crate::from_model::zip_seams(&mut mesh);
+        crate::from_model::zip_seams(&mut mesh, surface);
     }
     let pinches = separate_pinches(&mut mesh);
     let holes_uv: Vec<Polygon> = match surface.u_period {

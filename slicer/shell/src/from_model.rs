@@ -24,6 +24,12 @@ use crate::{MappedSurface, ModelReport, Shell, ShellError, ShellOptions, make_sh
 /// and four times below the shortest ring segment the cut keeps (20 µm), so distinct points are never merged.
 pub const SEAM_ZIP_MM: f64 = 5.0e-3;
 
+/// The cut's anisotropy limit on a model's map is raised to at least this (a right angle may open or close by up to
+/// about 27° under a hole, against 17° at the cut's default 1.35): a closed model cut open along a seam tree
+/// cannot flatten much better, and at 1.35 most of a pebble's surface stays solid. shell.json's
+/// `distortion_cut_faces` reports what the holes actually sit on.
+pub const MODEL_MAX_ANISOTROPY: f64 = 1.6;
+
 /// A model must be at least this many walls across to carry holes.
 pub const MIN_WALLS_ACROSS: f64 = 10.0;
 
@@ -50,6 +56,19 @@ pub struct ModelSummary {
 pub struct ModelSurface {
     pub surface: MappedSurface,
     pub summary: ModelSummary,
+}
+
+/// The flattening options models are mapped with: the parametrisation's defaults, but the seam keeps growing
+/// branches (up to 12, until 95 % of the area stretches less than 1.25) even when one branch gains little. A
+/// closed model cut along one bottom-to-top path flattens with a median angle distortion near 26°, and holes are
+/// only cut where the map is within the cut's anisotropy limit (1.35, about 17°); twelve branches raise the area
+/// fit for holes on a pebble from about a fifth to over a third, for two to three times the flattening time.
+pub fn model_param_options() -> ParamOptions {
+    let mut options = ParamOptions::default();
+    options.max_seam_branches = 12;
+    options.target_stretch = 1.25;
+    options.min_branch_gain = 0.0;
+    options
 }
 
 /// Reads a seam direction: `-z` (the bottom, the default), `+x`, `y`, `bottom`, `top`, or three numbers `x,y,z`.
@@ -163,25 +182,37 @@ fn describe(d: [f64; 3]) -> String {
 }
 
 /// Lays `tiling` over a mapped model, cuts and thickens it. A closed model keeps solid at least one connector
-/// width (and `options.cut.margin_mm`) around its seam.
+/// width (and `options.cut.margin_mm`) around its seam; holes may sit where the map is up to
+/// [`MODEL_MAX_ANISOTROPY`] anisotropic (or `options.cut.max_anisotropy`, if higher).
 pub fn make_model_shell(model: &ModelSurface, tiling: &Tiling, options: &ShellOptions) -> Result<Shell, ShellError> {
     let mut options = options.clone();
     options.cut.margin_mm = options.cut.margin_mm.max(options.connector_width_mm);
+    options.cut.max_anisotropy = options.cut.max_anisotropy.max(MODEL_MAX_ANISOTROPY);
     let mut shell = make_shell(&model.surface, tiling, &options)?;
     shell.report.model = Some(model.summary.clone());
     Ok(shell)
 }
 
-/// Closes boundaries that lie on top of each other in 3D (the two sides of a cut seam): every boundary edge is
-/// split at the boundary vertices of the other side that lie on it (within [`SEAM_ZIP_MM`]), then coincident
-/// boundary vertices are welded. Faces that collapse are dropped. Returns how many vertices were welded away.
-pub fn zip_seams(mesh: &mut Mesh) -> usize {
-    for _ in 0..3 {
-        if split_at_twins(mesh) == 0 {
+/// Closes the cut surface along the map's seam: boundary edges of `mesh` that lie on the outline of `surface`'s
+/// map in 3D (the two sides of a cut seam) are split at the boundary vertices of the other side that lie on them
+/// (within [`SEAM_ZIP_MM`]), then coincident boundary vertices there are welded. Boundaries elsewhere (the holes)
+/// are left alone. Faces that collapse are dropped. Returns how many vertices were welded away.
+pub fn zip_seams(mesh: &mut Mesh, surface: &MappedSurface) -> usize {
+    let seam: Vec<(Vec3, Vec3)> = crate::thicken::open_edges(&surface.mesh)
+        .into_iter()
+        .map(|(a, b)| (surface.mesh.vertices[a as usize], surface.mesh.vertices[b as usize]))
+        .collect();
+    if seam.is_empty() {
+        return 0;
+    }
+    let seam = EdgeGrid::new(seam);
+    for _ in 0..8 {
+        let ears = drop_folded_ears(mesh, &seam);
+        if split_at_twins(mesh, &seam) == 0 && ears == 0 {
             break;
         }
     }
-    weld_boundary(mesh)
+    weld_boundary(mesh, &seam)
 }
 
 fn open_edges(mesh: &Mesh) -> Vec<(u32, u32, usize)> {
@@ -200,8 +231,9 @@ fn open_edges(mesh: &Mesh) -> Vec<(u32, u32, usize)> {
     open
 }
 
-/// A uniform grid over boundary edges' boxes.
+/// A uniform grid over segments' boxes.
 struct EdgeGrid {
+    segments: Vec<(Vec3, Vec3)>,
     cell: f64,
     cells: HashMap<[i64; 3], Vec<usize>>,
 }
@@ -211,13 +243,11 @@ impl EdgeGrid {
         [p.x, p.y, p.z].map(|c| (c / self.cell).floor() as i64)
     }
 
-    fn new(mesh: &Mesh, edges: &[(u32, u32, usize)]) -> Self {
-        let mean =
-            edges.iter().map(|&(a, b, _)| mesh.vertices[a as usize].distance(mesh.vertices[b as usize])).sum::<f64>()
-                / edges.len().max(1) as f64;
-        let mut grid = Self { cell: mean.max(10.0 * SEAM_ZIP_MM), cells: HashMap::new() };
-        for (i, &(a, b, _)) in edges.iter().enumerate() {
-            let (pa, pb) = (mesh.vertices[a as usize], mesh.vertices[b as usize]);
+    fn new(segments: Vec<(Vec3, Vec3)>) -> Self {
+        let mean = segments.iter().map(|(a, b)| a.distance(*b)).sum::<f64>() / segments.len().max(1) as f64;
+        let mut grid = Self { segments, cell: mean.max(10.0 * SEAM_ZIP_MM), cells: HashMap::new() };
+        for i in 0..grid.segments.len() {
+            let (pa, pb) = grid.segments[i];
             let lo = grid.key(pa.min(pb) - Vec3::splat(SEAM_ZIP_MM));
             let hi = grid.key(pa.max(pb) + Vec3::splat(SEAM_ZIP_MM));
             for x in lo[0]..=hi[0] {
@@ -234,15 +264,43 @@ impl EdgeGrid {
     fn near(&self, p: Vec3) -> &[usize] {
         self.cells.get(&self.key(p)).map_or(&[], Vec::as_slice)
     }
+
+    /// Whether `p` is within [`SEAM_ZIP_MM`] of a segment.
+    fn touches(&self, p: Vec3) -> bool {
+        self.near(p).iter().any(|&i| {
+            let (a, b) = self.segments[i];
+            let d = b - a;
+            let t = if d.length_squared() > 0.0 { ((p - a).dot(d) / d.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
+            p.distance(a + d * t) <= SEAM_ZIP_MM
+        })
+    }
+}
+
+/// Drops faces with all three corners on the seam and no width in 3D: where the seam turns back (at a tip of the
+/// seam tree) the map opens it to an angle that one face of the re-triangulation can span, and that face folds
+/// flat onto the seam in 3D. Without it, its two seam edges zip together. Returns how many were dropped.
+fn drop_folded_ears(mesh: &mut Mesh, seam: &EdgeGrid) -> usize {
+    let before = mesh.triangles.len();
+    let vertices = &mesh.vertices;
+    mesh.triangles.retain(|t| {
+        let [a, b, c] = t.map(|v| vertices[v as usize]);
+        let longest = a.distance(b).max(b.distance(c)).max(c.distance(a));
+        let height = (b - a).cross(c - a).length() / longest.max(f64::MIN_POSITIVE);
+        !(height <= SEAM_ZIP_MM && [a, b, c].iter().all(|&p| seam.touches(p)))
+    });
+    before - mesh.triangles.len()
 }
 
 /// One pass of splitting boundary edges at boundary vertices lying on them. Returns the splits made.
-fn split_at_twins(mesh: &mut Mesh) -> usize {
-    let edges = open_edges(mesh);
+fn split_at_twins(mesh: &mut Mesh, seam: &EdgeGrid) -> usize {
+    let on_seam = |v: u32| seam.touches(mesh.vertices[v as usize]);
+    let edges: Vec<(u32, u32, usize)> =
+        open_edges(mesh).into_iter().filter(|&(a, b, _)| on_seam(a) && on_seam(b)).collect();
     if edges.is_empty() {
         return 0;
     }
-    let grid = EdgeGrid::new(mesh, &edges);
+    let grid =
+        EdgeGrid::new(edges.iter().map(|&(a, b, _)| (mesh.vertices[a as usize], mesh.vertices[b as usize])).collect());
     let mut vertices: Vec<u32> = edges.iter().map(|e| e.0).collect();
     vertices.sort_unstable();
     vertices.dedup();
@@ -268,6 +326,8 @@ fn split_at_twins(mesh: &mut Mesh) -> usize {
         }
     }
     let mut splits = 0;
+    // A face with two open edges (at a seam's tip) is split for one of them per pass; the next pass sees the rest.
+    let mut touched = vec![false; mesh.triangles.len()];
     let mut keys: Vec<usize> = inserts.keys().copied().collect();
     keys.sort_unstable();
     for i in keys {
@@ -282,12 +342,13 @@ fn split_at_twins(mesh: &mut Mesh) -> usize {
                 chain.push(v);
             }
         }
-        if chain.len() == 1 {
+        if chain.len() == 1 || touched[f] {
             continue;
         }
+        touched[f] = true;
         chain.push(b);
         let t = mesh.triangles[f];
-        let k = (0..3).find(|&k| t[k] == a && t[(k + 1) % 3] == b).expect("the open edge is in its face");
+        let Some(k) = (0..3).find(|&k| t[k] == a && t[(k + 1) % 3] == b) else { continue };
         let c = t[(k + 2) % 3];
         mesh.triangles[f] = [chain[0], chain[1], c];
         for w in chain[1..].windows(2) {
@@ -299,9 +360,10 @@ fn split_at_twins(mesh: &mut Mesh) -> usize {
 }
 
 /// Welds boundary vertices within [`SEAM_ZIP_MM`] of each other and drops faces that collapse.
-fn weld_boundary(mesh: &mut Mesh) -> usize {
+fn weld_boundary(mesh: &mut Mesh, seam: &EdgeGrid) -> usize {
     let edges = open_edges(mesh);
-    let mut boundary: Vec<u32> = edges.iter().flat_map(|e| [e.0, e.1]).collect();
+    let mut boundary: Vec<u32> =
+        edges.iter().flat_map(|e| [e.0, e.1]).filter(|&v| seam.touches(mesh.vertices[v as usize])).collect();
     boundary.sort_unstable();
     boundary.dedup();
     let cell = 2.0 * SEAM_ZIP_MM;
@@ -458,7 +520,11 @@ mod tests {
             Vec3::new(4.0, 4.0, 0.0),
         ];
         let mut mesh = Mesh { vertices: v, triangles: vec![[0, 1, 2], [4, 5, 6], [6, 5, 3]] };
-        let welded = zip_seams(&mut mesh);
+        // The map before the cut: the same square cut along its diagonal, so the diagonal is on its outline.
+        let before = Mesh { vertices: mesh.vertices[..6].to_vec(), triangles: vec![[0, 1, 2], [4, 5, 3]] };
+        let uv = before.vertices.iter().map(|p| [p.x, p.y]).collect();
+        let surface = MappedSurface { mesh: before, uv, u_period: None, boundary_loops: 0, seams: Vec::new() };
+        let welded = zip_seams(&mut mesh, &surface);
         assert_eq!(welded, 2);
         let open = open_edges(&mesh);
         assert_eq!(open.len(), 4, "only the rim stays open: {open:?}");

@@ -33,7 +33,9 @@ use serde::Serialize;
 pub use check::{BodyReport, body_report, min_thickness};
 pub use cut::{CutOptions, CutSurface, cut};
 pub use dualtile_param::ParamOptions;
-pub use from_model::{ModelSummary, ModelSurface, make_model_shell, map_model, parse_seam_direction};
+pub use from_model::{
+    ModelSummary, ModelSurface, make_model_shell, map_model, model_param_options, parse_seam_direction,
+};
 pub use model::{ModelReport, load_model, repair};
 pub use output::{DistortionSummary, ShellReport};
 pub use placement::{Placement, Scale};

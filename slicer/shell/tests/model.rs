@@ -6,9 +6,9 @@ use std::path::Path;
 use std::time::Instant;
 
 use dualtile_mesh::{Mesh, Vec3};
-use dualtile_param::ParamOptions;
 use dualtile_shell::{
-    Scale, ShellOptions, body_report, load_model, make_model_shell, map_model, min_thickness, parse_seam_direction,
+    Scale, ShellOptions, body_report, load_model, make_model_shell, map_model, min_thickness, model_param_options,
+    parse_seam_direction,
 };
 use dualtile_tiling::Tiling;
 
@@ -127,7 +127,7 @@ fn a_closed_pebble_read_from_obj_is_cut_along_its_bottom_seam_and_closed_again()
     let path = dir.path().join("pebble.obj");
     write_obj(&pebble(3), &path);
     let (mesh, repair) = load_model(&path).unwrap();
-    let model = map_model(&mesh, Some(repair), &ParamOptions::default(), 1.2).unwrap();
+    let model = map_model(&mesh, Some(repair), &model_param_options(), 1.2).unwrap();
     let s = &model.summary;
     assert!(s.closed && s.seam_edges > 0, "{s:?}");
     // The seam is the map's outline (its copies are the cut mesh's boundary) and starts at the bottom.
@@ -171,7 +171,7 @@ fn a_closed_pebble_read_from_obj_is_cut_along_its_bottom_seam_and_closed_again()
 
 #[test]
 fn the_seam_goes_on_the_side_asked_for() {
-    let mut param = ParamOptions::default();
+    let mut param = model_param_options();
     param.seam_direction = parse_seam_direction("+x").unwrap();
     let model = map_model(&pebble(2), None, &param, 1.2).unwrap();
     assert!(on_seam(&model, |p| p.x), "a +x seam starts at the +x end");
@@ -187,7 +187,7 @@ fn an_open_saddle_read_from_stl_keeps_its_rim_with_side_walls() {
     std::fs::write(&path, saddle(20).to_binary_stl()).unwrap();
     let (mesh, repair) = load_model(&path).unwrap();
     assert_eq!(repair.open_boundaries, 1, "{repair:?}");
-    let model = map_model(&mesh, Some(repair), &ParamOptions::default(), 1.2).unwrap();
+    let model = map_model(&mesh, Some(repair), &model_param_options(), 1.2).unwrap();
     assert!(!model.summary.closed && model.summary.seam_edges == 0);
     assert!(model.surface.seams[0].starts_with("none"));
     let shell = make_model_shell(&model, &tiling(), &coarse(15)).unwrap();
@@ -207,7 +207,7 @@ fn an_open_saddle_read_from_stl_keeps_its_rim_with_side_walls() {
 #[test]
 fn a_torus_a_fin_and_a_speck_are_refused_with_what_is_wrong() {
     let dir = tempfile::tempdir().unwrap();
-    let err = map_model(&torus(24, 12), None, &ParamOptions::default(), 1.2).unwrap_err().to_string();
+    let err = map_model(&torus(24, 12), None, &model_param_options(), 1.2).unwrap_err().to_string();
     assert!(err.contains("genus 1") && err.contains("cannot flatten"), "{err}");
 
     let mut fin = pebble(1);
@@ -226,12 +226,12 @@ fn a_torus_a_fin_and_a_speck_are_refused_with_what_is_wrong() {
     write_obj(&metres, &path);
     let (mesh, repair) = load_model(&path).unwrap();
     assert_eq!(repair.unit_scale, 1000.0);
-    assert!(map_model(&mesh, Some(repair), &ParamOptions::default(), 1.2).is_ok());
+    assert!(map_model(&mesh, Some(repair), &model_param_options(), 1.2).is_ok());
     let speck = pebble(2).scaled(Vec3::splat(1e-6));
     let path = dir.path().join("speck.obj");
     write_obj(&speck, &path);
     let (mesh, repair) = load_model(&path).unwrap();
-    let err = map_model(&mesh, Some(repair), &ParamOptions::default(), 1.2).unwrap_err().to_string();
+    let err = map_model(&mesh, Some(repair), &model_param_options(), 1.2).unwrap_err().to_string();
     assert!(err.contains("mm across after scaling it by 1000") && err.contains("at least 12 mm"), "{err}");
 }
 
@@ -242,7 +242,7 @@ fn a_20k_face_pebble_with_150_tiles() {
     let mesh = pebble(5);
     assert!(mesh.triangles.len() >= 20_000);
     let started = Instant::now();
-    let model = map_model(&mesh, None, &ParamOptions::default(), 1.2).unwrap();
+    let model = map_model(&mesh, None, &model_param_options(), 1.2).unwrap();
     let mapped = started.elapsed().as_secs_f64();
     let mut options = ShellOptions::default();
     options.scale = Scale::Tiles(150);

@@ -69,7 +69,7 @@ pub fn run(args: &ShellArgs) -> Result<(), Failure> {
             make_shell(&surface, &tiling, &options).map_err(Failure::user)?
         }
         (None, Some(path)) => {
-            let mut param = dualtile_shell::ParamOptions::default();
+            let mut param = dualtile_shell::model_param_options();
             param.seam_direction = parse_seam_direction(&args.seam).map_err(Failure::user)?;
             let (mesh, report) = load_model(path).map_err(Failure::user)?;
             if report.unit_scale != 1.0 {
