@@ -316,8 +316,20 @@ pub fn fabricate(tiling: &Tiling, options: &PatternOptions) -> Result<Pattern, P
             }
         }
         let before = islands.len();
-        // Crumbs smaller than a connector square are no printable hole; they stay solid.
-        islands.extend(keep.parts.into_iter().filter(|p| p.outer.area() >= base * base).map(|p| p.outer));
+        // Crumbs smaller than a connector square are no printable hole; they stay solid. Where the erosion splits
+        // a tile at a neck of the hollow, its pieces can be closer than a connector (the construction only keeps
+        // *different* tiles apart): a piece that near a bigger one of the same tile stays solid too.
+        let mut pieces: Vec<Polygon> =
+            keep.parts.into_iter().map(|p| p.outer).filter(|p| p.area() >= base * base).collect();
+        pieces.sort_by(|a, b| b.area().total_cmp(&a.area()));
+        let mut kept: Vec<Polygon> = Vec::new();
+        for piece in pieces {
+            let cutoff = base - GAP_TOLERANCE_MM;
+            if kept.iter().all(|k| boundary_distance_below(k, &piece, cutoff).is_none()) {
+                kept.push(piece);
+            }
+        }
+        islands.extend(kept);
         if islands.len() == before {
             return Err(PatternError::HollowVanished { tile: h, width_mm: base });
         }

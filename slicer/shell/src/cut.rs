@@ -7,7 +7,8 @@
 //! polar caps, a rim) the surface stays solid, and the dropped holes are counted in the report.
 use std::collections::{HashMap, HashSet};
 
-use dualtile_geom::{BoundingBox, PeriodicPattern, Point, Polygon, Region};
+use dualtile_geom::simplify::simplify_polyline;
+use dualtile_geom::{BoundingBox, Join, PeriodicPattern, Point, Polygon, Region};
 use dualtile_mesh::{Mesh, Vec3};
 use serde::Serialize;
 use spade::{AngleLimit, ConstrainedDelaunayTriangulation, Point2, RefinementParameters, Triangulation};
@@ -20,6 +21,8 @@ const SEAM_SNAP_MM: f64 = 2.0e-4;
 /// Seam crossings closer than this along the seam are one point (holes' periodic copies cross the two seam
 /// lines at the same place up to the boolean grid's rounding).
 const SEAM_MERGE_MM: f64 = 0.02;
+/// Holes are not shrunk for the map's stretch by less than this (mm): below a printer's resolution.
+const COMPENSATION_FLOOR_MM: f64 = 0.002;
 /// Ring points closer than this to the previous one are dropped before triangulating: they can only make slivers,
 /// and 20 µm is far below what any printer resolves.
 const MIN_SEGMENT_MM: f64 = 0.02;
@@ -36,11 +39,16 @@ pub struct CutOptions {
     pub max_anisotropy: f64,
     /// Solid kept between a hole and the surface's boundary or an uncut zone (mm). Default 1.
     pub margin_mm: f64,
+    /// The bridges between holes in the plane (the pattern's widest connector, mm); where the map shrinks the
+    /// plane (smallest stretch σ < 1 under a hole), the hole is shrunk by `bridge_mm / 2 · (1/σ − 1)` so that
+    /// bridges are at least as wide on the surface as in the plane. Default 0: holes cut as given.
+    /// [`crate::make_shell`] sets it from the connectors.
+    pub bridge_mm: f64,
 }
 
 impl Default for CutOptions {
     fn default() -> Self {
-        Self { edge_mm: 2.0, min_stretch: 0.55, max_anisotropy: 1.35, margin_mm: 1.0 }
+        Self { edge_mm: 2.0, min_stretch: 0.55, max_anisotropy: 1.35, margin_mm: 1.0, bridge_mm: 0.0 }
     }
 }
 
@@ -166,6 +174,34 @@ impl<'a> Judge<'a> {
         s.sigma_min >= self.options.min_stretch && s.sigma_max <= self.options.max_anisotropy * s.sigma_min
     }
 
+    /// The hole shrunk so that bridges of `bridge_mm` in the plane are as wide on the surface (see
+    /// [`CutOptions::bridge_mm`]). Periodic copies of a hole see the same faces, so they shrink alike.
+    fn compensated(&self, hole: Polygon) -> Option<Polygon> {
+        if self.options.bridge_mm <= 0.0 {
+            return Some(hole);
+        }
+        let sigma = hole
+            .points()
+            .iter()
+            .filter_map(|&p| self.locator.locate(self.wrap(p), 1e-9))
+            .map(|(face, _)| self.stretch[face].sigma_min)
+            .fold(f64::INFINITY, f64::min);
+        let inset = 0.5 * self.options.bridge_mm * (1.0 / sigma - 1.0);
+        if inset.is_nan() || inset <= COMPENSATION_FLOOR_MM {
+            return Some(hole);
+        }
+        let shrunk = Region::from_polygon(&hole).offset(-inset, Join::default());
+        // A narrow limb can pinch off: one hole stays one hole, its largest piece.
+        let ring = shrunk.parts.into_iter().map(|part| part.outer).max_by(|a, b| a.area().total_cmp(&b.area()))?;
+        let mut closed = ring.points().to_vec();
+        closed.push(closed[0]);
+        let mut simple = simplify_polyline(&closed, crate::pattern::SIMPLIFY_MM);
+        simple.pop();
+        let ring = Polygon::new(simple).ok().filter(Polygon::is_simple).unwrap_or(ring);
+        // A crumb smaller than a bridge square is no printable hole.
+        (ring.area() >= self.options.bridge_mm * self.options.bridge_mm).then_some(ring)
+    }
+
     fn accepts(&self, hole: &Polygon) -> bool {
         let m = self.options.margin_mm;
         let ring: Vec<Point> = hole.points().to_vec();
@@ -195,7 +231,7 @@ impl<'a> Judge<'a> {
                 Some(period) => (0.0..period).contains(&c.x),
                 None => true,
             };
-            if self.accepts(&hole) {
+            if let Some(hole) = self.accepts(&hole).then(|| self.compensated(hole)).flatten() {
                 unique += usize::from(counted);
                 accepted.push(hole);
             } else if counted && bbox.contains(c) {
@@ -231,7 +267,30 @@ pub fn cut(surface: &MappedSurface, pattern: &PeriodicPattern, options: &CutOpti
     let judge = Judge::new(surface, options);
     let choice = judge.choose(pattern);
     let poles = collapsed_rows(surface);
-    let mut domain = Region::from_even_odd(&boundary_rings(surface)?);
+    let outline = Region::from_even_odd(&boundary_rings(surface)?);
+    // On a wrapping map the re-meshing's seam can be anywhere around: it goes where the holes cross it cleanly
+    // (`seam_u`), and everything below works in the plane shifted by −seam_u so that the seam lines are u = 0 and
+    // u = period. A hole edge running along the seam, or a vertex on it, would be cut into slivers narrower than
+    // the boolean grid on one side and not on the other, and the two sides would not close.
+    let seam_u = surface.u_period.map_or(0.0, |period| choose_seam(&choice.accepted, period));
+    let shift = Point::new(-seam_u, 0.0);
+    let mut domain = match surface.u_period {
+        Some(period) => {
+            let bounds = outline.bbox();
+            let band = Polygon::new(vec![
+                Point::new(0.0, bounds.min.y - 1.0),
+                Point::new(period, bounds.min.y - 1.0),
+                Point::new(period, bounds.max.y + 1.0),
+                Point::new(0.0, bounds.max.y + 1.0),
+            ])
+            .map_err(|e| ShellError::Surface(format!("the map's band: {e}")))?;
+            outline
+                .union(&outline.translated(Point::new(period, 0.0)))
+                .translated(shift)
+                .intersection(&Region::from_polygon(&band))
+        }
+        None => outline,
+    };
     if let (Some(period), false) = (surface.u_period, poles.is_empty()) {
         // The polar strips (between a pole's row and the next row of map points) are not cut or re-meshed: the
         // map degenerates there. They come back below as fans from one pole vertex.
@@ -254,7 +313,17 @@ pub fn cut(surface: &MappedSurface, pattern: &PeriodicPattern, options: &CutOpti
             .collect();
         domain = domain.difference(&Region::union_of(&strips));
     }
-    let holes = Region::union_of(&choice.accepted);
+    // One copy of each hole (centroid in [0, period)), repeated one period either way: the copies the shifted band
+    // sees are exact translates of each other, so both seam lines cut them alike.
+    let shifted: Vec<Polygon> = match surface.u_period {
+        Some(period) => one_copy_each(&choice.accepted, period)
+            .iter()
+            .flat_map(|h| [-period, 0.0, period].map(|k| h.translated(shift + Point::new(k, 0.0))))
+            .filter(|h| h.bbox().max.x > 0.0 && h.bbox().min.x < period)
+            .collect(),
+        None => choice.accepted.clone(),
+    };
+    let holes = Region::union_of(&shifted);
     let remaining = domain.difference(&holes);
     if remaining.is_empty() {
         return Err(ShellError::Pattern("the holes cover the whole surface".into()));
@@ -272,12 +341,8 @@ pub fn cut(surface: &MappedSurface, pattern: &PeriodicPattern, options: &CutOpti
     }
     let mut vertices = Vec::with_capacity(points.len());
     for p in &points {
-        let q = judge.wrap(*p);
-        let q = match surface.u_period {
-            // Keep the seam's right side on the right side: wrapping u = period gives 0, the same 3D point anyway.
-            Some(period) if (p.x - period).abs() < SEAM_SNAP_MM => Point::new(period, p.y),
-            _ => q,
-        };
+        // Both seam lines map to the same 3D points: wrapping is all it takes.
+        let q = judge.wrap(*p - shift);
         // Slack for the boolean grid's rounding at the map's outline (a relative 1e-3 of a face is ~µm).
         let mapped = judge.locator.map(q, 1e-3).ok_or_else(|| {
             ShellError::Internal(format!("re-triangulated point ({:.4}, {:.4}) is off the surface map", p.x, p.y))
@@ -294,11 +359,62 @@ pub fn cut(surface: &MappedSurface, pattern: &PeriodicPattern, options: &CutOpti
     mesh.clean(1e-9 * scale);
     let pinches = separate_pinches(&mut mesh);
     let holes_uv: Vec<Polygon> = match surface.u_period {
-        Some(period) => choice.accepted.iter().filter(|h| (0.0..period).contains(&h.centroid().x)).cloned().collect(),
+        Some(period) => one_copy_each(&choice.accepted, period),
         None => choice.accepted.clone(),
     };
     let boundary_loops = boundary_loop_count(&mesh);
     Ok(CutSurface { mesh, holes_cut: choice.unique, holes_dropped: choice.dropped, holes_uv, boundary_loops, pinches })
+}
+
+/// The holes of a wrapping map whose centroid is in `[0, period)`: each hole once.
+fn one_copy_each(holes: &[Polygon], period: f64) -> Vec<Polygon> {
+    holes.iter().filter(|h| (0.0..period).contains(&h.centroid().x)).cloned().collect()
+}
+
+/// Where a hole's ring may come to the seam line at the closest (mm), and the smallest sine of the angle at which
+/// its edges may cross it: enough for the seam's matching tolerances ([`SEAM_MERGE_MM`], [`MIN_SEGMENT_MM`]) to see
+/// one clean crossing on each side.
+const SEAM_VERTEX_CLEARANCE_MM: f64 = 0.1;
+const SEAM_MIN_CROSSING_SINE: f64 = 0.3;
+/// Seam positions tried around a wrapping map.
+const SEAM_CANDIDATES: usize = 180;
+
+/// The u of the re-meshing seam on a wrapping map of `period`: of evenly spaced candidates, the one where the
+/// holes' rings keep their vertices farthest from the seam line and cross it most steeply (relative to
+/// [`SEAM_VERTEX_CLEARANCE_MM`] and [`SEAM_MIN_CROSSING_SINE`]); the first that meets both, else the best.
+fn choose_seam(holes: &[Polygon], period: f64) -> f64 {
+    let score = |t: f64| {
+        // Distance from u to the nearest seam line t + k·period, signed by side.
+        let side = |x: f64| {
+            let d = (x - t).rem_euclid(period);
+            if d > 0.5 * period { d - period } else { d }
+        };
+        let mut worst = f64::INFINITY;
+        for hole in holes {
+            for (a, b) in hole.edges() {
+                let (da, db) = (side(a.x), side(b.x));
+                worst = worst.min(da.abs() / SEAM_VERTEX_CLEARANCE_MM);
+                // An edge crossing a seam line (not the half-period line between two of them).
+                if da.signum() != db.signum() && (da - db).abs() < 0.5 * period {
+                    let sine = (b.x - a.x).abs() / a.distance(b).max(f64::MIN_POSITIVE);
+                    worst = worst.min(sine / SEAM_MIN_CROSSING_SINE);
+                }
+            }
+        }
+        worst
+    };
+    let mut best = (f64::NEG_INFINITY, 0.0);
+    for k in 0..SEAM_CANDIDATES {
+        let t = period * k as f64 / SEAM_CANDIDATES as f64;
+        let s = score(t);
+        if s >= 1.0 {
+            return t;
+        }
+        if s > best.0 {
+            best = (s, t);
+        }
+    }
+    best.1
 }
 
 /// A row of map points that is one point in 3D (a pole of a surface of revolution), with the v of the next row.
@@ -640,8 +756,14 @@ fn find(parent: &mut HashMap<u32, u32>, v: u32) -> u32 {
     root
 }
 
-/// 3D positions of points of the plane that lie where holes were cut (connector sites), on the surface.
-pub fn map_points(surface: &MappedSurface, points: &[Point], options: &CutOptions) -> Vec<Vec3> {
+/// 3D positions of the points of the plane that lie where holes may be cut (connector sites), on the surface, each
+/// with its index in `points`.
+pub fn map_points(surface: &MappedSurface, points: &[Point], options: &CutOptions) -> Vec<(usize, Vec3)> {
     let judge = Judge::new(surface, options);
-    points.iter().filter(|p| judge.faithful(**p)).filter_map(|p| judge.locator.map(judge.wrap(*p), 1e-9)).collect()
+    points
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| judge.faithful(**p))
+        .filter_map(|(k, p)| Some((k, judge.locator.map(judge.wrap(*p), 1e-9)?)))
+        .collect()
 }

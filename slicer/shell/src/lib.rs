@@ -6,8 +6,8 @@
 //!    the parametrisation stage lands) a user's model, loaded and repaired by [`load_model`];
 //! 2. a [`Placement`] of the tiling in the map's plane, from a target tile count or a period, snapped so that the
 //!    pattern wraps around a surface of revolution with no seam;
-//! 3. the holes as a `PeriodicPattern` ([`pattern::hollow_islands`] until the connector stage's pattern lands),
-//!    cut by [`cut()`];
+//! 3. the connector stage's fabricable pattern at the placement's scale ([`pattern::placed_pattern`]), its hollow
+//!    islands cut by [`cut()`];
 //! 4. [`thicken()`] into a closed body; [`check`] verifies it.
 //!
 //! [`make_shell`] runs 2–4; [`Shell::write`] writes shell.stl, shell.3mf, shell.json, shell.png and
@@ -99,6 +99,9 @@ impl ShellOptions {
         positive("wall_mm", self.wall_mm, 50.0)?;
         positive("connector_width_mm", self.connector_width_mm, 50.0)?;
         positive("cut.edge_mm", self.cut.edge_mm, 100.0)?;
+        if !(self.cut.bridge_mm.is_finite() && (0.0..=50.0).contains(&self.cut.bridge_mm)) {
+            return Err(ShellError::Options(format!("cut.bridge_mm must be in [0, 50], got {}", self.cut.bridge_mm)));
+        }
         match self.scale {
             Scale::Tiles(0) => Err(ShellError::Options("the tile count must be at least 1".into())),
             Scale::Tiles(n) if n > 20_000 => Err(ShellError::Options(format!("{n} tiles is more than 20000"))),
@@ -117,24 +120,61 @@ pub struct Shell {
     pub mid: Mesh,
     /// Wall thickness per mid-surface vertex (mm).
     pub thickness_mm: Vec<f64>,
-    /// Tiling vertices (connector sites) where holes were cut, on the mid-surface.
+    /// Connector sites on the mid-surface: every copy over the surface of every tiling vertex, where the map is
+    /// faithful enough to cut holes (a wrapping map's seam copies counted once).
     pub connectors: Vec<Vec3>,
+    /// For each of `connectors`, which site it is a copy of: the tiling vertex index (`Tiling::tiling_vertices`,
+    /// `Pattern::connectors`, the `widths` of [`shell_with_connector_widths`]) for [`make_shell`] and
+    /// [`shell_with_connector_widths`]; the index into `connector_sites` for [`shell_from_pattern`].
+    pub connector_vertex: Vec<usize>,
     pub report: ShellReport,
 }
 
-/// Lays `tiling` over `surface`, cuts its hollow tiles and thickens the rest into a shell.
+/// Lays `tiling` over `surface`, cuts the fabricable pattern's hollow islands (every connector
+/// `options.connector_width_mm` wide) and thickens the rest into a shell.
 pub fn make_shell(surface: &MappedSurface, tiling: &Tiling, options: &ShellOptions) -> Result<Shell, ShellError> {
     options.validate()?;
     surface.validate()?;
     let placement = choose_placement(surface, tiling, options)?;
-    let transform = placement.transform();
-    let pattern = pattern::hollow_islands(tiling, transform, options.connector_width_mm)?;
-    let sites = replicate(&pattern::connector_sites(tiling, transform), pattern.lattice, uv_bounds(surface));
-    shell_from_pattern(surface, &pattern, &sites, Some(placement), options)
+    let widths = vec![options.connector_width_mm; tiling.tiling_vertices.len()];
+    shell_with_connector_widths(surface, tiling, placement, &widths, options)
 }
 
-/// The shell for holes given as a pattern already in the map's plane (e.g. the connector stage's fabricable
-/// pattern moved by [`pattern::transform_pattern`]); `connector_sites` are plane points reported in 3D.
+/// The shell for a given placement with one connector width per tiling vertex: `widths[i]` (mm, in the plane) is
+/// the connector at `Tiling::tiling_vertices[i]` (`Pattern::connectors[i]`) and at every lattice copy of it. This is
+/// the re-cut a strength loop asks for: widen the connectors at weak tiling vertices and call again with the same
+/// `placement` (from [`choose_placement`] or a previous [`Shell::report`]), so the holes stay where they were.
+///
+/// In the result, `Shell::connectors[k]` is a copy of tiling vertex `Shell::connector_vertex[k]` on the
+/// mid-surface.
+pub fn shell_with_connector_widths(
+    surface: &MappedSurface,
+    tiling: &Tiling,
+    placement: Placement,
+    widths: &[f64],
+    options: &ShellOptions,
+) -> Result<Shell, ShellError> {
+    options.validate()?;
+    surface.validate()?;
+    if widths.len() != tiling.tiling_vertices.len() {
+        return Err(ShellError::Options(format!(
+            "{} connector widths for the tiling's {} tiling vertices",
+            widths.len(),
+            tiling.tiling_vertices.len()
+        )));
+    }
+    let pattern = pattern::placed_pattern(tiling, &placement, widths)?;
+    let (sites, vertex) = replicate(&pattern::connector_sites(&pattern), pattern.lattice, surface);
+    let mut options = options.clone();
+    options.cut.bridge_mm = pattern.connectors.iter().map(|c| c.width_mm).fold(0.0, f64::max);
+    let mut shell = shell_from_pattern(surface, &pattern.hollows, &sites, Some(placement), &options)?;
+    shell.connector_vertex = shell.connector_vertex.iter().map(|&k| vertex[k]).collect();
+    Ok(shell)
+}
+
+/// The shell for holes given as a pattern already in the map's plane (e.g. [`pattern::placed_pattern`]'s, or any
+/// other moved by [`pattern::transform_pattern`]); `connector_sites` are plane points reported in 3D, and
+/// `Shell::connector_vertex[k]` is the index in `connector_sites` of `Shell::connectors[k]`.
 pub fn shell_from_pattern(
     surface: &MappedSurface,
     pattern: &PeriodicPattern,
@@ -146,45 +186,49 @@ pub fn shell_from_pattern(
     let cut = cut(surface, pattern, &options.cut)?;
     let thickness = vec![options.wall_mm; cut.mesh.vertices.len()];
     let thick = thicken(&cut.mesh, &thickness)?;
-    let connectors = cut::map_points(surface, connector_sites, &options.cut);
+    let (connector_vertex, connectors) = cut::map_points(surface, connector_sites, &options.cut).into_iter().unzip();
     let body = body_report(&thick.mesh);
     if !body.is_one_closed_outward_body() {
         return Err(ShellError::Shell(format!("the thickened shell is not one closed outward body: {body:?}")));
     }
     let min_wall = min_thickness(&thick.mesh, 3.0 * options.wall_mm);
     let report = ShellReport::new(surface, &cut, &thick, &body, min_wall, placement, options);
-    Ok(Shell { mesh: thick.mesh, mid: cut.mesh, thickness_mm: thickness, connectors, report })
+    Ok(Shell { mesh: thick.mesh, mid: cut.mesh, thickness_mm: thickness, connectors, connector_vertex, report })
 }
 
 fn uv_bounds(surface: &MappedSurface) -> BoundingBox {
     BoundingBox::from_points(&surface.uv.iter().map(|p| Point::from_array(*p)).collect::<Vec<_>>())
 }
 
-/// Copies of `points` at every lattice translation that lands them in `window`.
-fn replicate(points: &[Point], lattice: [Point; 2], window: BoundingBox) -> Vec<Point> {
+/// Copies of `points` at every lattice translation that lands them on the map, with the index each copies. On a
+/// wrapping map a copy on `u = period` is the one on `u = 0` and is left out.
+fn replicate(points: &[Point], lattice: [Point; 2], surface: &MappedSurface) -> (Vec<Point>, Vec<usize>) {
+    let window = uv_bounds(surface);
     let [a, b] = lattice;
     let det = a.perp_dot(b);
+    let (mut out, mut index) = (Vec::new(), Vec::new());
     if det.abs() < 1e-12 || window.is_empty() {
-        return Vec::new();
+        return (out, index);
     }
     let to_lattice = |p: Point| Point::new(p.perp_dot(b) / det, a.perp_dot(p) / det);
     let corners =
         [window.min, Point::new(window.max.x, window.min.y), window.max, Point::new(window.min.x, window.max.y)];
-    let mut out = Vec::new();
-    for &p in points {
+    for (k, &p) in points.iter().enumerate() {
         let ls: Vec<Point> = corners.iter().map(|&c| to_lattice(c - p)).collect();
         let lo = ls.iter().fold(Point::splat(f64::INFINITY), |m, c| m.min(*c)).floor();
         let hi = ls.iter().fold(Point::splat(f64::NEG_INFINITY), |m, c| m.max(*c)).ceil();
         for i in lo.x as i64..=hi.x as i64 {
             for j in lo.y as i64..=hi.y as i64 {
                 let q = p + a * i as f64 + b * j as f64;
-                if window.contains(q) {
+                let repeated = surface.u_period.is_some_and(|period| q.x >= period - 1e-9);
+                if window.contains(q) && !repeated {
                     out.push(q);
+                    index.push(k);
                 }
             }
         }
     }
-    out
+    (out, index)
 }
 
 /// The scale (and on a wrapping map, the rotation and wrap vector) that best meets `options.scale`.
@@ -200,9 +244,11 @@ pub fn choose_placement(
     if faithful <= 0.0 {
         return Err(ShellError::Placement("no part of the surface's map is faithful enough to cut holes in".into()));
     }
+    // The holes the cut would take at a placement, counted on the pattern it would fabricate there.
+    let widths = vec![options.connector_width_mm; tiling.tiling_vertices.len()];
     let count = |p: &Placement| -> Result<usize, ShellError> {
-        let pattern = pattern::hollow_islands(tiling, p.transform(), options.connector_width_mm)?;
-        Ok(cut::choose_holes(surface, &pattern, &options.cut).unique)
+        let pattern = pattern::placed_pattern(tiling, p, &widths)?;
+        Ok(cut::choose_holes(surface, &pattern.hollows, &options.cut).unique)
     };
     let target_scale = match options.scale {
         Scale::Tiles(n) => (faithful * hollows / (n as f64 * cell_area)).sqrt(),
@@ -218,8 +264,16 @@ pub fn choose_placement(
             let candidates = placement::wrapping_candidates(lattice, period, target_scale * 0.9, 1.5)?;
             // Within a tenth of the target, the least turned tiling wins (its shapes stand upright).
             let mut scored = Vec::new();
+            let mut refused = None;
             for p in candidates.into_iter().take(14) {
-                scored.push((count(&p)?.abs_diff(n), p));
+                // A scale too small for the connectors is no candidate; say why if none is left.
+                match count(&p) {
+                    Ok(got) => scored.push((got.abs_diff(n), p)),
+                    Err(e) => refused = Some(e),
+                }
+            }
+            if let (true, Some(e)) = (scored.is_empty(), refused) {
+                return Err(e);
             }
             let close = |miss: usize| miss * 10 <= n.max(20);
             let best = scored
@@ -227,7 +281,7 @@ pub fn choose_placement(
                 .filter(|(miss, _)| close(*miss))
                 .min_by(|a, b| a.1.rotation_deg.abs().total_cmp(&b.1.rotation_deg.abs()))
                 .or_else(|| scored.iter().min_by_key(|(miss, _)| *miss))
-                .expect("candidates are never empty");
+                .ok_or_else(|| ShellError::Placement("no lattice vector fits around the surface".into()))?;
             Ok(best.1)
         }
         (None, Scale::PeriodMm(_)) => {

@@ -1,48 +1,58 @@
-//! The holes to cut: a tiling's hollow tiles as a [`PeriodicPattern`] in the parameter plane.
+//! The holes to cut: the connector stage's fabricable pattern (`dualtile_pattern::fabricate`), laid in the
+//! parameter plane.
 //!
-//! Until the connector stage (`dualtile-pattern`) hands over its fabricable pattern, [`hollow_islands`] is an
-//! honest stand-in: each hollow tile shrunk by half a connector width, so that every pair of neighbouring hollow
-//! tiles is kept apart by a bridge of solid at least one connector wide and each hollow tile is an island.
+//! The pattern is fabricated at the placement's scale, so its connector widths are millimetres of the plane, and
+//! only then turned (and moved) by the rest of the placement: a similarity applied after fabrication would scale
+//! the connectors with the tiles. Where the map shrinks the plane (a sphere's conformal map away from the equator)
+//! the cut widens the bridges again, see [`crate::CutOptions::bridge_mm`].
 use dualtile_geom::simplify::simplify_polyline;
-use dualtile_geom::{DAffine2, Join, PeriodicPattern, Point, Polygon, Region};
+use dualtile_geom::{DAffine2, PeriodicPattern, Point, Polygon};
+use dualtile_pattern::{Pattern, PatternOptions, fabricate};
 use dualtile_tiling::{TileKind, Tiling};
 
 use crate::ShellError;
+use crate::placement::Placement;
 
-/// Hole outlines are simplified to within this (mm): far below a printer's resolution.
+/// Hole outlines are simplified to within this (mm): far below a printer's resolution, and far below the
+/// connector stage's own gap tolerance, so bridges stay as wide as fabricated.
 pub const SIMPLIFY_MM: f64 = 0.005;
 
-/// The tiling moved by `transform` (a similarity), its hollow tiles shrunk by `connector_width_mm / 2`.
-pub fn hollow_islands(
-    tiling: &Tiling,
-    transform: DAffine2,
-    connector_width_mm: f64,
-) -> Result<PeriodicPattern, ShellError> {
-    let lattice = tiling.lattice().map(|v| transform.transform_vector2(v));
-    let mut islands = Vec::new();
-    for (kind, polygon) in tiling.period_polygons() {
-        if kind != TileKind::Hollow {
-            continue;
-        }
-        let placed = Region::from_polygon(&polygon.transformed(transform));
-        let shrunk = placed.offset(-connector_width_mm / 2.0, Join::Round { max_error_mm: 0.01 });
-        // A narrow limb can pinch off when shrunk; one tile stays one hole, its largest piece, so the hole count
-        // is the tile count. Points closer than a few µm only make slivers in the re-triangulation.
-        let largest = shrunk.parts.into_iter().map(|part| part.outer).max_by(|a, b| a.area().total_cmp(&b.area()));
-        if let Some(ring) = largest {
+/// The fabricable pattern for `placement`: `fabricate` at the placement's scale with one connector width per
+/// tiling vertex (`widths_mm[i]` for `Tiling::tiling_vertices[i]`), then turned by the placement's rotation.
+/// The returned pattern's `connectors` are in the plane, in the order of `Tiling::tiling_vertices`.
+pub fn placed_pattern(tiling: &Tiling, placement: &Placement, widths_mm: &[f64]) -> Result<Pattern, ShellError> {
+    let mut options = PatternOptions::default().with_widths(widths_mm.to_vec());
+    options.scale = placement.scale;
+    let fabricated = fabricate(tiling, &options).map_err(|e| ShellError::Pattern(e.to_string()))?;
+    let rest = placement.rest_transform();
+    let hollows = transform_pattern(&simplified(&fabricated.hollows), rest);
+    Ok(Pattern {
+        lattice: hollows.lattice,
+        hollows,
+        connectors: fabricated
+            .connectors
+            .iter()
+            .map(|c| dualtile_pattern::Connector { position: rest.transform_point2(c.position), ..*c })
+            .collect(),
+        solid_tiles: fabricated.solid_tiles.iter().map(|p| p.transformed(rest)).collect(),
+    })
+}
+
+/// Islands with the offsets' round-join points thinned to [`SIMPLIFY_MM`]: points a few µm apart only make
+/// slivers in the re-triangulation.
+fn simplified(pattern: &PeriodicPattern) -> PeriodicPattern {
+    let islands = pattern
+        .islands
+        .iter()
+        .map(|ring| {
             let mut closed = ring.points().to_vec();
             closed.push(closed[0]);
             let mut simple = simplify_polyline(&closed, SIMPLIFY_MM);
             simple.pop();
-            islands.push(Polygon::new(simple).unwrap_or(ring));
-        }
-    }
-    if islands.is_empty() {
-        return Err(ShellError::Pattern(format!(
-            "no hollow tile is left after shrinking by half a {connector_width_mm} mm connector: the tiles are too small"
-        )));
-    }
-    Ok(PeriodicPattern { lattice, islands })
+            Polygon::new(simple).ok().filter(Polygon::is_simple).unwrap_or_else(|| ring.clone())
+        })
+        .collect();
+    PeriodicPattern { lattice: pattern.lattice, islands }
 }
 
 /// A pattern moved by a similarity.
@@ -53,9 +63,9 @@ pub fn transform_pattern(pattern: &PeriodicPattern, transform: DAffine2) -> Peri
     }
 }
 
-/// The tiling vertices of one period (where the connectors are), moved by `transform`.
-pub fn connector_sites(tiling: &Tiling, transform: DAffine2) -> Vec<Point> {
-    tiling.tiling_vertices.iter().map(|&[x, y]| transform.transform_point2(Point::new(x, y))).collect()
+/// The connector sites of a placed pattern, as plane points in the order of its `connectors`.
+pub fn connector_sites(pattern: &Pattern) -> Vec<Point> {
+    pattern.connectors.iter().map(|c| c.position).collect()
 }
 
 /// Number of hollow tiles in one period.

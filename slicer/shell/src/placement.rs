@@ -26,8 +26,15 @@ pub struct Placement {
 }
 
 impl Placement {
+    /// The whole similarity: the tiling's coordinates to the plane's.
     pub fn transform(&self) -> DAffine2 {
-        DAffine2::from_scale_angle_translation(Point::splat(self.scale), self.rotation_deg.to_radians(), Point::ZERO)
+        self.rest_transform() * DAffine2::from_scale(Point::splat(self.scale))
+    }
+
+    /// The placement without its scale, for a pattern already fabricated at `scale` (whose connector widths must
+    /// not be scaled again).
+    pub fn rest_transform(&self) -> DAffine2 {
+        DAffine2::from_angle(self.rotation_deg.to_radians())
     }
 }
 

@@ -2,7 +2,7 @@
 use std::collections::HashMap;
 use std::path::Path;
 
-use dualtile_shell::{Primitive, cut, pattern, placement_transform};
+use dualtile_shell::{Primitive, cut, pattern};
 use dualtile_tiling::Tiling;
 
 #[test]
@@ -16,8 +16,9 @@ fn print_non_manifold_edges() {
         options.connector_width_mm = 1.5;
         options.cut.edge_mm = 4.0;
         let p = dualtile_shell::choose_placement(&surface, &tiling, &options).unwrap();
-        let pat = pattern::hollow_islands(&tiling, placement_transform(&p), 1.5).unwrap();
-        let c = cut(&surface, &pat, &options.cut).unwrap();
+        let pat = pattern::placed_pattern(&tiling, &p, &vec![1.5; tiling.tiling_vertices.len()]).unwrap();
+        options.cut.bridge_mm = 1.5;
+        let c = cut(&surface, &pat.hollows, &options.cut).unwrap();
         let mut count: HashMap<(u32, u32), usize> = HashMap::new();
         for t in &c.mesh.triangles {
             for k in 0..3 {
@@ -41,8 +42,9 @@ fn print_merged_holes_on_the_100_mm_sphere() {
     let mut options = dualtile_shell::ShellOptions::default();
     options.connector_width_mm = 1.5;
     let p = dualtile_shell::choose_placement(&surface, &tiling, &options).unwrap();
-    let pat = pattern::hollow_islands(&tiling, placement_transform(&p), 1.5).unwrap();
-    let c = cut(&surface, &pat, &options.cut).unwrap();
+    let pat = pattern::placed_pattern(&tiling, &p, &vec![1.5; tiling.tiling_vertices.len()]).unwrap();
+    options.cut.bridge_mm = 1.5;
+    let c = cut(&surface, &pat.hollows, &options.cut).unwrap();
     println!("cut {} loops {} pinches {}", c.holes_cut, c.boundary_loops, c.pinches);
     let h = &c.holes_uv;
     let open = dualtile_shell::thicken::open_edges(&c.mesh);
@@ -96,6 +98,105 @@ fn print_merged_holes_on_the_100_mm_sphere() {
             if x > 0.0 || h[i].points().iter().any(|p| h[j].points().iter().any(|q| p.distance(*q) < 0.01)) {
                 println!("holes {i} {j} overlap {x} at {:?}", h[i].centroid());
             }
+        }
+    }
+}
+
+#[test]
+#[ignore = "diagnostic"]
+fn print_holes_loops_and_genus() {
+    let tiling = Tiling::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/camel-dog.tiling.json")).unwrap();
+    let spec = std::env::var("SPEC").unwrap_or_else(|_| "sphere:60".into());
+    let edge: f64 = std::env::var("EDGE").map_or(4.0, |e| e.parse().unwrap());
+    let tiles: usize = std::env::var("TILES").map_or(25, |e| e.parse().unwrap());
+    let surface = Primitive::parse(&spec).unwrap().surface(edge);
+    let mut options = dualtile_shell::ShellOptions::default();
+    options.scale = dualtile_shell::Scale::Tiles(tiles);
+    options.connector_width_mm = 1.5;
+    options.cut.edge_mm = edge;
+    let shell = dualtile_shell::make_shell(&surface, &tiling, &options).unwrap();
+    if let Ok(dir) = std::env::var("OUT") {
+        shell.write(Path::new(&dir), 400).unwrap();
+    }
+    let r = &shell.report;
+    println!(
+        "{spec}: cut {} solid {} loops {} genus {} thinnest {:.3} placement {:?}",
+        r.tiles_cut, r.tiles_left_solid, r.boundary_loops, r.body.genus, r.min_wall_mm, r.placement
+    );
+}
+
+#[test]
+#[ignore = "diagnostic"]
+fn print_where_loops_merge() {
+    let tiling = Tiling::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/camel-dog.tiling.json")).unwrap();
+    let spec = std::env::var("SPEC").unwrap_or_else(|_| "sphere:60".into());
+    let edge: f64 = std::env::var("EDGE").map_or(4.0, |e| e.parse().unwrap());
+    let tiles: usize = std::env::var("TILES").map_or(25, |e| e.parse().unwrap());
+    let surface = Primitive::parse(&spec).unwrap().surface(edge);
+    let mut options = dualtile_shell::ShellOptions::default();
+    options.scale = dualtile_shell::Scale::Tiles(tiles);
+    options.connector_width_mm = 1.5;
+    options.cut.edge_mm = edge;
+    let p = dualtile_shell::choose_placement(&surface, &tiling, &options).unwrap();
+    let pat = pattern::placed_pattern(&tiling, &p, &vec![1.5; tiling.tiling_vertices.len()]).unwrap();
+    options.cut.bridge_mm = 1.5;
+    let c = cut(&surface, &pat.hollows, &options.cut).unwrap();
+    let period = surface.u_period.unwrap();
+    println!("cut {} loops {} pinches {} period {period}", c.holes_cut, c.boundary_loops, c.pinches);
+    let choice = cut::choose_holes(&surface, &pat.hollows, &options.cut);
+    for h in &choice.accepted {
+        let b = h.bbox();
+        if b.min.x < 0.5 || b.max.x > period - 0.5 {
+            println!("seam hole centroid {:?} bbox {:?} points {}", h.centroid(), b, h.len());
+        }
+    }
+    // Boundary loops with the holes each runs around.
+    let open = dualtile_shell::thicken::open_edges(&c.mesh);
+    let mut next: HashMap<u32, u32> = HashMap::new();
+    for &(a, b) in &open {
+        next.insert(a, b);
+    }
+    let mut seen = std::collections::HashSet::new();
+    for &(a, _) in &open {
+        if seen.contains(&a) {
+            continue;
+        }
+        let mut v = a;
+        let mut pts = Vec::new();
+        while seen.insert(v) {
+            pts.push(c.mesh.vertices[v as usize]);
+            v = next[&v];
+        }
+        let len: f64 = pts.windows(2).map(|w| w[0].distance(w[1])).sum();
+        println!("loop of {} vertices, {:.1} mm, starts at {:?}", pts.len(), len, pts[0]);
+        if pts.len() > 300 {
+            let mut prev = None;
+            for (i, q) in pts.iter().enumerate() {
+                let u = q.y.atan2(q.x).rem_euclid(std::f64::consts::TAU) * 30.0;
+                let near = q.y.abs() < 0.6 && q.x > 0.0;
+                if near || prev.is_some_and(|p: f64| (p - u).abs() > 50.0) {
+                    println!("   {i}: u {u:.3} z {:.3}  {q:?}", q.z);
+                }
+                prev = Some(u);
+            }
+        }
+    }
+    for h in &c.holes_uv {
+        println!("hole at {:?} perimeter {:.1} (uv)", h.centroid(), h.perimeter());
+    }
+}
+
+#[test]
+#[ignore = "diagnostic"]
+fn print_fabricate_by_scale() {
+    let tiling = Tiling::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/camel-dog.tiling.json")).unwrap();
+    for k in 0..16 {
+        let scale = 0.15 + 0.02 * f64::from(k);
+        let mut o = dualtile_pattern::PatternOptions::with_width(1.5);
+        o.scale = scale;
+        match dualtile_pattern::fabricate(&tiling, &o) {
+            Ok(p) => println!("scale {scale:.2}: {} islands", p.hollows.islands.len()),
+            Err(e) => println!("scale {scale:.2}: {e}"),
         }
     }
 }

@@ -2,7 +2,10 @@
 use std::path::Path;
 
 use dualtile_mesh::Mesh;
-use dualtile_shell::{Primitive, Scale, ShellOptions, body_report, make_shell, min_thickness};
+use dualtile_shell::{
+    Primitive, Scale, ShellOptions, body_report, choose_placement, make_shell, min_thickness,
+    shell_with_connector_widths,
+};
 use dualtile_tiling::Tiling;
 
 fn tiling() -> Tiling {
@@ -91,7 +94,7 @@ fn a_period_in_mm_sets_the_scale_and_wraps_exactly() {
     let surface = Primitive::parse("cylinder:60x40").unwrap().surface(4.0);
     let mut options = coarse(1);
     options.scale = Scale::PeriodMm(25.0);
-    let p = dualtile_shell::choose_placement(&surface, &tiling(), &options).unwrap();
+    let p = choose_placement(&surface, &tiling(), &options).unwrap();
     let [a, b] = tiling().lattice();
     let w = a * p.wrap[0] as f64 + b * p.wrap[1] as f64;
     assert!((w.length() * p.scale - std::f64::consts::TAU * 30.0).abs() < 1e-9, "{p:?}");
@@ -101,7 +104,7 @@ fn a_period_in_mm_sets_the_scale_and_wraps_exactly() {
 
 /// The README's sphere at full resolution: `cargo test --release -p dualtile-shell -- --ignored`.
 #[test]
-#[ignore = "full-resolution 100 mm sphere; fails today: closed, manifold, right genus, but a 0.13 mm thin spot at a pinch on the wrap seam"]
+#[ignore = "full-resolution 100 mm sphere: about a minute in release on the shared machine"]
 fn the_100_mm_sphere_with_about_150_tiles_is_one_closed_shell() {
     let surface = Primitive::parse("sphere:100").unwrap().surface(2.0);
     let mut options = ShellOptions::default();
@@ -112,4 +115,44 @@ fn the_100_mm_sphere_with_about_150_tiles_is_one_closed_shell() {
     let dir = tempfile::tempdir().unwrap();
     shell.write(dir.path(), 400).unwrap();
     check_written(dir.path(), 1.2, r.tiles_cut, 0);
+}
+
+#[test]
+fn wider_connectors_at_one_tiling_vertex_recut_the_same_placement_with_more_solid() {
+    let surface = Primitive::parse("cylinder:80x60").unwrap().surface(4.0);
+    let tiling = tiling();
+    let options = coarse(30);
+    let placement = choose_placement(&surface, &tiling, &options).unwrap();
+    let n = tiling.tiling_vertices.len();
+    let base = shell_with_connector_widths(&surface, &tiling, placement, &vec![1.5; n], &options).unwrap();
+    // Every connector site is a copy of a tiling vertex, and every tiling vertex has copies on the surface.
+    assert_eq!(base.connectors.len(), base.connector_vertex.len());
+    assert!((0..n).all(|v| base.connector_vertex.contains(&v)), "{:?}", base.connector_vertex);
+    let mut widths = vec![1.5; n];
+    widths[0] = 3.0;
+    let wide = shell_with_connector_widths(&surface, &tiling, placement, &widths, &options).unwrap();
+    assert_eq!(wide.report.placement, Some(placement));
+    assert_eq!(wide.report.tiles_cut, base.report.tiles_cut, "the same holes, only narrower");
+    assert!(
+        wide.report.volume_cm3 > base.report.volume_cm3 + 0.01,
+        "{} vs {}",
+        wide.report.volume_cm3,
+        base.report.volume_cm3
+    );
+    let dir = tempfile::tempdir().unwrap();
+    wide.write(dir.path(), 120).unwrap();
+    check_written(dir.path(), 1.2, wide.report.tiles_cut, 2);
+    let short = shell_with_connector_widths(&surface, &tiling, placement, &widths[1..], &options);
+    assert!(short.unwrap_err().to_string().contains("connector widths"));
+}
+
+#[test]
+fn the_pattern_fabricates_at_every_scale_a_sphere_placement_tries() {
+    // The connector stage once left two pieces of one hollow tile closer than a connector at some scales.
+    for k in 0..20 {
+        let mut options = dualtile_pattern::PatternOptions::with_width(1.5);
+        options.scale = 0.12 + 0.02 * f64::from(k);
+        let pattern = dualtile_pattern::fabricate(&tiling(), &options);
+        assert!(pattern.is_ok(), "scale {}: {:?}", options.scale, pattern.err());
+    }
 }
