@@ -8,7 +8,6 @@
 //!   deterministic. All other tolerances live in [`tolerance`] too.
 mod arc;
 mod bbox;
-pub mod canvas;
 mod clip;
 mod fit;
 mod hull;

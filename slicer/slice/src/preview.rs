@@ -1,13 +1,13 @@
 //! PNG previews of a move plan: chosen layers side by side (model in one
 //! colour, support in another), and a top-view thumbnail for G-code headers.
-use dualtile_geom::canvas::{Canvas, RasterError, Rgba};
+use dualtile_geom::raster::{Raster, RasterError, Rgba};
 use dualtile_geom::{BoundingBox, Point};
 
 use crate::plan::{LayerPlan, MovePlan, Step};
 
-const BACKGROUND: Rgba = Rgba(255, 255, 255, 255);
-const MODEL: Rgba = Rgba(230, 120, 20, 255);
-const SUPPORT: Rgba = Rgba(30, 110, 220, 255);
+const BACKGROUND: Rgba = [255, 255, 255, 255];
+const MODEL: Rgba = [230, 120, 20, 255];
+const SUPPORT: Rgba = [30, 110, 220, 255];
 
 /// Up to four interesting layers: the first, the one with the most support,
 /// and two spread over the height.
@@ -65,24 +65,24 @@ pub fn layers_png(plan: &MovePlan, layers: &[usize], panel_px: u32) -> Result<Ve
     let window = BoundingBox::from_points(&[one.min, Point::new(one.min.x + step * count, one.max.y)]);
     let aspect = window.size().x / window.size().y;
     let width = ((f64::from(panel_px) * aspect).ceil() as u32).clamp(1, 8192);
-    let mut canvas = Canvas::new(width, panel_px, window, BACKGROUND)?;
+    let mut raster = Raster::fit(width, panel_px, window, BACKGROUND)?;
     for (k, &index) in layers.iter().enumerate() {
         let Some(layer) = plan.layers.get(index) else { continue };
         let shift = Point::new(step * k as f64, 0.0);
         for s in &layer.steps {
             if let Step::Extrude { path, role, width_mm, .. } = s {
                 let moved: Vec<Point> = path.iter().map(|p| *p + shift).collect();
-                canvas.stroke(&moved, *width_mm, if role.is_support() { SUPPORT } else { MODEL });
+                raster.stroke_polyline(&moved, if role.is_support() { SUPPORT } else { MODEL }, *width_mm);
             }
         }
     }
-    canvas.to_png()
+    raster.encode_png()
 }
 
 /// A top view of the whole print, higher layers drawn over lower ones and lighter.
 pub fn thumbnail_png(plan: &MovePlan, width: u32, height: u32) -> Result<Vec<u8>, RasterError> {
     let window = extent(plan).expanded(1.0);
-    let mut canvas = Canvas::new(width, height, window, Rgba(0, 0, 0, 0))?;
+    let mut raster = Raster::fit(width, height, window, [0, 0, 0, 0])?;
     let n = plan.layers.len().max(1) as f64;
     for layer in &plan.layers {
         let t = layer.index as f64 / n;
@@ -92,9 +92,9 @@ pub fn thumbnail_png(plan: &MovePlan, width: u32, height: u32) -> Result<Vec<u8>
                 if role.is_support() {
                     continue;
                 }
-                canvas.stroke(path, *width_mm, Rgba(shade(MODEL.0), shade(MODEL.1), shade(MODEL.2), 255));
+                raster.stroke_polyline(path, [shade(MODEL[0]), shade(MODEL[1]), shade(MODEL[2]), 255], *width_mm);
             }
         }
     }
-    canvas.to_png()
+    raster.encode_png()
 }
