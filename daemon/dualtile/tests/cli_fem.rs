@@ -1,17 +1,19 @@
 //! `dualtile fem` as a user runs it, on a `dualtile shell`-style folder whose midsurface.json is written with the
 //! fem crate's generators.
+mod support;
+
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 use dualtile_fem::MidSurface;
 use dualtile_fem::generate::half_cylinder;
+use support::{arg, assert_success, assert_user_error, dualtile, read_json, stdout};
 
-fn dualtile(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dualtile")).args(args).env_remove("RUST_LOG").output().expect("dualtile runs")
-}
-
-fn stderr(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
+/// `dualtile fem --shell SHELL --out OUT EXTRA…`.
+fn fem(shell: &Path, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec!["fem", "--shell", arg(shell), "--out", arg(out)];
+    args.extend_from_slice(extra);
+    dualtile(&args)
 }
 
 /// A 60 mm half-cylinder arch (radius 30 mm, wall 1.2 mm) standing on its edges at z = 0.
@@ -28,25 +30,15 @@ fn fem_writes_json_vtu_and_png_for_a_shell_folder() {
     let tmp = tempfile::tempdir().unwrap();
     let (shell, out) = (tmp.path().join("shell"), tmp.path().join("fem"));
     shell_dir(&shell);
-    let o = dualtile(&[
-        "fem",
-        "--shell",
-        shell.to_str().unwrap(),
-        "--material",
-        "pla",
-        "--fix",
-        "z<=0.7",
-        "--load",
-        "force=0,0,-10@z>=27",
-        "--load",
-        "gravity",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let stdout = String::from_utf8_lossy(&o.stdout);
+    let o = fem(
+        &shell,
+        &out,
+        &["--material", "pla", "--fix", "z<=0.7", "--load", "force=0,0,-10@z>=27", "--load", "gravity"],
+    );
+    assert_success(&o);
+    let stdout = stdout(&o);
     assert!(stdout.contains("max von Mises") && stdout.contains("fem.json"), "{stdout}");
-    let json: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("fem.json")).unwrap()).unwrap();
+    let json = read_json(&out.join("fem.json"));
     assert_eq!(json["yield_strength_mpa"], 20.0, "PLA from the shipped profile");
     assert!(json["max_von_mises_mpa"].as_f64().unwrap() > 0.0);
     assert!(json["dofs"].as_u64().unwrap() > 1000);
@@ -63,20 +55,9 @@ fn fem_optimize_records_the_loop_and_why_connectors_stayed() {
     let tmp = tempfile::tempdir().unwrap();
     let (shell, out) = (tmp.path().join("shell"), tmp.path().join("fem"));
     shell_dir(&shell);
-    let o = dualtile(&[
-        "fem",
-        "--shell",
-        shell.to_str().unwrap(),
-        "--fix",
-        "z<=0.7",
-        "--load",
-        "force=0,0,-200@z>=27",
-        "--optimize",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let json: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("fem.json")).unwrap()).unwrap();
+    let o = fem(&shell, &out, &["--fix", "z<=0.7", "--load", "force=0,0,-200@z>=27", "--optimize"]);
+    assert_success(&o);
+    let json = read_json(&out.join("fem.json"));
     let its = json["iterations"].as_array().unwrap();
     assert!(its.len() > 1, "the arch under 200 N starts above yield: {json}");
     assert!(its[0]["max_von_mises_mpa"].as_f64().unwrap() > 20.0);
@@ -93,11 +74,6 @@ fn fem_user_mistakes_exit_2_with_a_reason() {
     let shell = tmp.path().join("shell");
     shell_dir(&shell);
     let out = tmp.path().join("fem");
-    let run = |extra: &[&str]| {
-        let mut args = vec!["fem", "--shell", shell.to_str().unwrap(), "--out", out.to_str().unwrap()];
-        args.extend_from_slice(extra);
-        dualtile(&args)
-    };
     let cases: [(&[&str], &str); 5] = [
         (&["--load", "force=0,0,-10@z>=27"], "rigid body"),
         (&["--fix", "z<=0.7&y<=-29&x<=0", "--load", "force=0,0,-10@z>=27"], "under-constrained"),
@@ -106,22 +82,8 @@ fn fem_user_mistakes_exit_2_with_a_reason() {
         (&["--fix", "z<=0.7", "--load", "gravity", "--material", "no-such-material"], "no-such-material"),
     ];
     for (extra, expect) in cases {
-        let o = run(extra);
-        assert_eq!(o.status.code(), Some(2), "{extra:?}: {}", stderr(&o));
-        let err = stderr(&o);
-        assert!(err.starts_with("error: ") && err.contains(expect), "{extra:?}: {err}");
+        assert_user_error(&fem(&shell, &out, extra), expect, &extra);
     }
-    let o = dualtile(&[
-        "fem",
-        "--shell",
-        tmp.path().to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--fix",
-        "z<=0",
-        "--load",
-        "gravity",
-    ]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("dualtile shell"), "{}", stderr(&o));
+    // A folder without midsurface.json: the message says which command makes one.
+    assert_user_error(&fem(tmp.path(), &out, &["--fix", "z<=0", "--load", "gravity"]), "dualtile shell", &tmp.path());
 }

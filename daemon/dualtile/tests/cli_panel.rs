@@ -1,39 +1,24 @@
 //! `dualtile panel` as a user runs it.
-use std::process::{Command, Output};
+mod support;
 
-fn dualtile(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dualtile")).args(args).env_remove("RUST_LOG").output().expect("dualtile runs")
-}
+use support::{arg, assert_success, assert_user_error, dualtile, read_json};
 
-fn stderr(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
+/// `panel` of the library's swan and lily for `profile`, then `extra`: where most cases start.
+fn swan_lily<'a>(profile: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec!["panel", "--primary", "swan", "--secondary", "lily", "--profile", profile];
+    args.extend_from_slice(extra);
+    args
 }
 
 #[test]
 fn swan_and_lily_from_the_library_writes_the_panel_files() {
     let out = tempfile::tempdir().unwrap();
     let dir = out.path().join("panel");
-    let d = dir.to_str().unwrap();
-    let o = dualtile(&[
-        "panel",
-        "--primary",
-        "swan",
-        "--secondary",
-        "lily",
-        "--profile",
-        "prusa-mk3s",
-        "--size",
-        "200x150",
-        "--scale",
-        "0.6",
-        "--out",
-        d,
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    assert_success(&dualtile(&swan_lily("prusa-mk3s", &["--size", "200x150", "--scale", "0.6", "--out", arg(&dir)])));
     for f in ["panel.stl", "panel.3mf", "panel.svg", "panel.png", "panel.json", "tiling.json", "pattern.png"] {
         assert!(dir.join(f).is_file(), "{f} missing");
     }
-    let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("panel.json")).unwrap()).unwrap();
+    let summary = read_json(&dir.join("panel.json"));
     assert!(summary["holes"].as_u64().unwrap() >= 2, "{summary}");
     // The profile's wall thickness is the default thickness.
     assert_eq!(summary["thickness_mm"], 1.2);
@@ -44,7 +29,7 @@ fn swan_and_lily_from_the_library_writes_the_panel_files() {
     let o = dualtile(&[
         "panel",
         "--tiling",
-        tiling.to_str().unwrap(),
+        arg(&tiling),
         "--profile",
         "prusa-mk3s",
         "--size",
@@ -58,10 +43,10 @@ fn swan_and_lily_from_the_library_writes_the_panel_files() {
         "--scale",
         "0.5",
         "--out",
-        again.to_str().unwrap(),
+        arg(&again),
     ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(again.join("panel.json")).unwrap()).unwrap();
+    assert_success(&o);
+    let summary = read_json(&again.join("panel.json"));
     assert_eq!(summary["outline"], "circle");
     assert_eq!(summary["thickness_mm"], 2.0);
 }
@@ -70,53 +55,20 @@ fn swan_and_lily_from_the_library_writes_the_panel_files() {
 fn bad_input_exits_2_with_an_error_naming_the_field() {
     let out = tempfile::tempdir().unwrap();
     let d = out.path().join("x");
-    let d = d.to_str().unwrap();
+    let d = arg(&d);
     let broken = out.path().join("tiling.json");
     std::fs::write(&broken, "{\"rule\": \"translation\", \"lattice\": 3}").unwrap();
-    let b = broken.to_str().unwrap();
-    let cases: [(&[&str], &str); 6] = [
-        (&["--tiling", b, "--profile", "prusa-mk3s", "--size", "100x100"], "--tiling"),
-        (&["--primary", "swan", "--secondary", "lily", "--profile", "nope", "--size", "100x100"], "nope"),
-        (&["--primary", "swan", "--secondary", "lily", "--profile", "prusa-mk3s", "--size", "0x100"], "--size"),
-        (&["--primary", "swan", "--secondary", "lily", "--profile", "prusa-mk3s", "--size", "100"], "--size"),
-        (
-            &[
-                "--primary",
-                "swan",
-                "--secondary",
-                "lily",
-                "--profile",
-                "prusa-mk3s",
-                "--size",
-                "100x100",
-                "--border",
-                "60",
-            ],
-            "--border",
-        ),
-        (
-            &[
-                "--primary",
-                "swan",
-                "--secondary",
-                "lily",
-                "--profile",
-                "prusa-mk3s",
-                "--size",
-                "100x100",
-                "--thickness",
-                "-1",
-            ],
-            "--thickness",
-        ),
+    let b = arg(&broken);
+    let cases = [
+        (vec!["panel", "--tiling", b, "--profile", "prusa-mk3s", "--size", "100x100"], "--tiling"),
+        (swan_lily("nope", &["--size", "100x100"]), "nope"),
+        (swan_lily("prusa-mk3s", &["--size", "0x100"]), "--size"),
+        (swan_lily("prusa-mk3s", &["--size", "100"]), "--size"),
+        (swan_lily("prusa-mk3s", &["--size", "100x100", "--border", "60"]), "--border"),
+        (swan_lily("prusa-mk3s", &["--size", "100x100", "--thickness", "-1"]), "--thickness"),
     ];
-    for (args, needle) in cases {
-        let mut full = vec!["panel"];
-        full.extend_from_slice(args);
-        full.extend_from_slice(&["--out", d]);
-        let o = dualtile(&full);
-        let err = stderr(&o);
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-        assert!(err.starts_with("error:") && err.contains(needle), "{args:?}: {err}");
+    for (mut args, needle) in cases {
+        args.extend_from_slice(&["--out", d]);
+        assert_user_error(&dualtile(&args), needle, &args);
     }
 }

@@ -1,22 +1,12 @@
 //! The `dualtile profiles` subcommands as a user runs them.
-use std::process::{Command, Output};
+mod support;
 
-fn dualtile(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dualtile")).args(args).env_remove("RUST_LOG").output().expect("dualtile runs")
-}
-
-fn stdout(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stdout).into_owned()
-}
-
-fn stderr(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
+use support::{arg, assert_success, assert_user_error, dualtile, stderr, stdout};
 
 #[test]
 fn check_loads_every_shipped_profile() {
     let output = dualtile(&["profiles", "check"]);
-    assert!(output.status.success(), "{}", stderr(&output));
+    assert_success(&output);
     let shipped_files = ["printers", "materials"]
         .iter()
         .map(|dir| {
@@ -47,7 +37,7 @@ fn list_shows_every_kind() {
 #[test]
 fn show_prints_the_resolved_variant_as_toml() {
     let output = dualtile(&["profiles", "show", "prusa-mk3s-0.6"]);
-    assert!(output.status.success(), "{}", stderr(&output));
+    assert_success(&output);
     let table: toml::Table = stdout(&output).parse().expect("show prints TOML");
     assert_eq!(table["kind"].as_str(), Some("fdm"));
     assert_eq!(table["extruder"]["nozzle_diameter_mm"].as_float(), Some(0.6));
@@ -57,9 +47,7 @@ fn show_prints_the_resolved_variant_as_toml() {
 
 #[test]
 fn show_of_an_unknown_name_is_a_user_error() {
-    let output = dualtile(&["profiles", "show", "nope"]);
-    assert_eq!(output.status.code(), Some(2));
-    let err = stderr(&output);
+    let err = assert_user_error(&dualtile(&["profiles", "show", "nope"]), "no profile named `nope`", &"nope");
     assert!(err.starts_with("error: no profile named `nope` (available: "), "{err}");
 }
 
@@ -68,7 +56,7 @@ fn check_of_a_broken_file_exits_2_naming_file_and_field() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("broken.toml");
     std::fs::write(&path, "inherits = \"prusa-mk3s\"\n[extruder]\nnozzle_diameter_mm = -0.4\n").unwrap();
-    let output = dualtile(&["profiles", "check", path.to_str().unwrap()]);
+    let output = dualtile(&["profiles", "check", arg(&path)]);
     assert_eq!(output.status.code(), Some(2));
     let expected = format!("error: {}: extruder.nozzle_diameter_mm: must be > 0, got -0.4\n", path.display());
     assert_eq!(stderr(&output), expected);
@@ -76,9 +64,8 @@ fn check_of_a_broken_file_exits_2_naming_file_and_field() {
 
 #[test]
 fn check_of_a_missing_path_is_a_user_error() {
-    let output = dualtile(&["profiles", "check", "/no/such/profiles"]);
-    assert_eq!(output.status.code(), Some(2));
-    assert!(stderr(&output).starts_with("error: /no/such/profiles: cannot read: "), "{}", stderr(&output));
+    let err = assert_user_error(&dualtile(&["profiles", "check", "/no/such/profiles"]), "cannot read: ", &"missing");
+    assert!(err.starts_with("error: /no/such/profiles: cannot read: "), "{err}");
 }
 
 #[test]
@@ -94,7 +81,5 @@ fn version_and_help_work() {
 
 #[test]
 fn unknown_subcommand_exits_2() {
-    let output = dualtile(&["frobnicate"]);
-    assert_eq!(output.status.code(), Some(2));
-    assert!(stderr(&output).starts_with("error: "));
+    assert_user_error(&dualtile(&["frobnicate"]), "frobnicate", &"frobnicate");
 }

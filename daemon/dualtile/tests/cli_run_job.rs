@@ -1,21 +1,17 @@
 //! The README's main job, end to end: `dualtile run jobs/camel-dog.toml`
 //! tiles camel/dog, makes the panel, slices it for the MK3S in PLA and
 //! streams the G-code to the built-in simulated printer.
-use std::process::Command;
+mod support;
+
+use support::{arg, dualtile, stderr, stdout};
 
 #[test]
 #[ignore = "the whole main job: tiling, panel, slicing and streaming (release mode in CI)"]
 fn the_camel_dog_job_runs_end_to_end_and_streams_to_the_simulator() {
     let job = concat!(env!("CARGO_MANIFEST_DIR"), "/../../jobs/camel-dog.toml");
     let out = tempfile::tempdir().unwrap();
-    let output = Command::new(env!("CARGO_BIN_EXE_dualtile"))
-        .args(["run", job, "--out"])
-        .arg(out.path())
-        .env_remove("RUST_LOG")
-        .output()
-        .expect("dualtile runs");
-    let stdout = String::from_utf8_lossy(&output.stdout);
-    let stderr = String::from_utf8_lossy(&output.stderr);
+    let output = dualtile(&["run", job, "--out", arg(out.path())]);
+    let (stdout, stderr) = (stdout(&output), stderr(&output));
     assert!(output.status.success(), "{stdout}\n{stderr}");
     for line in ["tiling:     camel / dog", "print:      ", "printed "] {
         assert!(stdout.contains(line), "`{line}` missing from:\n{stdout}");

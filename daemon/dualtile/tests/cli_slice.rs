@@ -1,34 +1,15 @@
 //! `dualtile slice` as a user runs it.
-use std::process::{Command, Output};
+mod support;
 
 use dualtile_mesh::{Vec3, shapes};
-
-fn dualtile(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dualtile")).args(args).env_remove("RUST_LOG").output().expect("dualtile runs")
-}
-
-fn stderr(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
+use support::{arg, assert_success, assert_user_error, slice, write_stl};
 
 #[test]
 fn slices_an_stl_into_gcode_and_a_layer_preview() {
     let dir = tempfile::tempdir().unwrap();
-    let mesh = dir.path().join("tee.stl");
-    std::fs::write(&mesh, shapes::t_shape(4.0, 16.0, 4.0, 2.0, 6.0).to_binary_stl()).unwrap();
+    let mesh = write_stl(dir.path(), "tee.stl", &shapes::t_shape(4.0, 16.0, 4.0, 2.0, 6.0));
     let out = dir.path().join("out");
-    let output = dualtile(&[
-        "slice",
-        "--mesh",
-        mesh.to_str().unwrap(),
-        "--profile",
-        "prusa-mk3s",
-        "--center",
-        "60,50",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(output.status.success(), "{}", stderr(&output));
+    assert_success(&slice(&mesh, "prusa-mk3s", &["--center", "60,50", "--out", arg(&out)]));
     let gcode = std::fs::read_to_string(out.join("tee.gcode")).unwrap();
     let png = std::fs::read(out.join("tee-layers.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
@@ -53,33 +34,18 @@ fn slices_an_stl_into_gcode_and_a_layer_preview() {
 #[test]
 fn an_sla_profile_with_a_filament_is_a_clear_user_error() {
     let dir = tempfile::tempdir().unwrap();
-    let mesh = dir.path().join("cube.stl");
-    std::fs::write(&mesh, shapes::cuboid(Vec3::ZERO, Vec3::splat(10.0)).to_binary_stl()).unwrap();
-    let output = dualtile(&[
-        "slice",
-        "--mesh",
-        mesh.to_str().unwrap(),
-        "--profile",
-        "prusa-sl1s",
-        "--material",
-        "pla",
-        "--out",
-        "/nonexistent",
-    ]);
-    assert_eq!(output.status.code(), Some(2));
-    assert!(stderr(&output).contains("error: `pla` is a filament material; an SLA print needs a resin"));
+    let mesh = write_stl(dir.path(), "cube.stl", &shapes::cuboid(Vec3::ZERO, Vec3::splat(10.0)));
+    let output = slice(&mesh, "prusa-sl1s", &["--material", "pla", "--out", "/nonexistent"]);
+    let err = assert_user_error(&output, "`pla` is a filament material; an SLA print needs a resin", &mesh);
+    assert!(err.contains("error: `pla` is a filament material"), "{err}");
 }
 
 #[test]
 fn a_model_larger_than_the_bed_is_a_user_error_naming_the_sizes() {
     let dir = tempfile::tempdir().unwrap();
-    let mesh = dir.path().join("plank.stl");
-    std::fs::write(&mesh, shapes::cuboid(Vec3::ZERO, Vec3::new(260.0, 10.0, 5.0)).to_binary_stl()).unwrap();
-    let output =
-        dualtile(&["slice", "--mesh", mesh.to_str().unwrap(), "--profile", "prusa-mk3s", "--out", "/nonexistent"]);
-    assert_eq!(output.status.code(), Some(2));
-    let text = stderr(&output);
-    assert!(text.contains("260.0 × 10.0 × 5.0") && text.contains("250.0 × 210.0 × 210.0"), "{text}");
+    let mesh = write_stl(dir.path(), "plank.stl", &shapes::cuboid(Vec3::ZERO, Vec3::new(260.0, 10.0, 5.0)));
+    let text = assert_user_error(&slice(&mesh, "prusa-mk3s", &["--out", "/nonexistent"]), "260.0 × 10.0 × 5.0", &mesh);
+    assert!(text.contains("250.0 × 210.0 × 210.0"), "{text}");
 }
 
 #[test]
@@ -87,8 +53,5 @@ fn a_broken_mesh_file_is_a_user_error() {
     let dir = tempfile::tempdir().unwrap();
     let mesh = dir.path().join("broken.stl");
     std::fs::write(&mesh, b"not an stl at all").unwrap();
-    let output =
-        dualtile(&["slice", "--mesh", mesh.to_str().unwrap(), "--profile", "prusa-mk3s", "--out", "/nonexistent"]);
-    assert_eq!(output.status.code(), Some(2));
-    assert!(stderr(&output).contains("broken.stl: STL:"), "{}", stderr(&output));
+    assert_user_error(&slice(&mesh, "prusa-mk3s", &["--out", "/nonexistent"]), "broken.stl: STL:", &mesh);
 }

@@ -1,12 +1,10 @@
 //! `dualtile slice` with an SLA printer profile, as a user runs it.
+mod support;
+
 use std::io::Read as _;
-use std::process::{Command, Output};
 
 use dualtile_mesh::{Vec3, shapes};
-
-fn dualtile(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dualtile")).args(args).env_remove("RUST_LOG").output().expect("dualtile runs")
-}
+use support::{arg, assert_success, assert_user_error, slice, write_stl};
 
 /// An SL1S-derived profile with a 20 × 24 mm window, so the test stays fast.
 const TINY_SL1S: &str = r#"
@@ -26,22 +24,11 @@ layer_height_mm = 0.1
 #[test]
 fn slice_writes_an_sl1_archive_and_a_preview() {
     let dir = tempfile::tempdir().unwrap();
-    let mesh = dir.path().join("t-part.stl");
-    std::fs::write(&mesh, shapes::t_shape(3.0, 12.0, 4.0, 2.0, 4.0).to_binary_stl()).unwrap();
-    std::fs::write(dir.path().join("tiny-sl1s.toml"), TINY_SL1S).unwrap();
+    let mesh = write_stl(dir.path(), "t-part.stl", &shapes::t_shape(3.0, 12.0, 4.0, 2.0, 4.0));
+    let profile = dir.path().join("tiny-sl1s.toml");
+    std::fs::write(&profile, TINY_SL1S).unwrap();
     let out = dir.path().join("out");
-    let output = dualtile(&[
-        "slice",
-        "--mesh",
-        mesh.to_str().unwrap(),
-        "--profile",
-        "tiny-sl1s",
-        "--profiles-dir",
-        dir.path().join("tiny-sl1s.toml").to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    assert_success(&slice(&mesh, "tiny-sl1s", &["--profiles-dir", arg(&profile), "--out", arg(&out)]));
     let preview = std::fs::read(out.join("t-part-preview.png")).unwrap();
     assert_eq!(&preview[1..4], b"PNG");
     let mut zip = zip::ZipArchive::new(std::fs::File::open(out.join("t-part.sl1")).unwrap()).unwrap();
@@ -62,18 +49,8 @@ fn slice_writes_an_sl1_archive_and_a_preview() {
 #[test]
 fn a_part_too_big_for_the_display_is_a_user_error() {
     let dir = tempfile::tempdir().unwrap();
-    let mesh = dir.path().join("big.stl");
-    std::fs::write(&mesh, shapes::cuboid(Vec3::ZERO, Vec3::new(200.0, 10.0, 10.0)).to_binary_stl()).unwrap();
-    let output = dualtile(&[
-        "slice",
-        "--mesh",
-        mesh.to_str().unwrap(),
-        "--profile",
-        "prusa-sl1s",
-        "--out",
-        dir.path().to_str().unwrap(),
-    ]);
-    assert_eq!(output.status.code(), Some(2));
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(stderr.starts_with("error: the part does not fit the display: it needs 200.00"), "{stderr}");
+    let mesh = write_stl(dir.path(), "big.stl", &shapes::cuboid(Vec3::ZERO, Vec3::new(200.0, 10.0, 10.0)));
+    let output = slice(&mesh, "prusa-sl1s", &["--out", arg(dir.path())]);
+    let err = assert_user_error(&output, "the part does not fit the display", &mesh);
+    assert!(err.starts_with("error: the part does not fit the display: it needs 200.00"), "{err}");
 }

@@ -1,26 +1,17 @@
 //! `dualtile tile` and `dualtile suggest` as a user runs them.
-use std::process::{Command, Output};
+mod support;
 
-fn dualtile(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dualtile")).args(args).env_remove("RUST_LOG").output().expect("dualtile runs")
-}
-
-fn stderr(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
-
-const LIBRARY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../slicer/tiling/library");
+use support::{LIBRARY, arg, assert_success, assert_user_error, dualtile, read_json};
 
 #[test]
 fn tile_writes_the_three_files_for_library_names() {
     let out = tempfile::tempdir().unwrap();
     let dir = out.path().join("camel-dog");
-    let o = dualtile(&["tile", "--primary", "camel", "--secondary", "dog", "--out", dir.to_str().unwrap()]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    assert_success(&dualtile(&["tile", "--primary", "camel", "--secondary", "dog", "--out", arg(&dir)]));
     for f in ["tiling.json", "tiling.svg", "tiling.png"] {
         assert!(dir.join(f).is_file(), "{f} missing");
     }
-    let json: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("tiling.json")).unwrap()).unwrap();
+    let json = read_json(&dir.join("tiling.json"));
     assert_eq!(json["primary"], "camel");
     assert_eq!(json["secondary"], "dog");
 }
@@ -30,19 +21,18 @@ fn tile_takes_files_and_a_fixed_rule() {
     let out = tempfile::tempdir().unwrap();
     let (s1, s2) = (format!("{LIBRARY}/bird.json"), format!("{LIBRARY}/fish.json"));
     let dir = out.path().join("t");
-    let o = dualtile(&[
+    assert_success(&dualtile(&[
         "tile",
         "--primary",
         &s1,
         "--secondary",
         &s2,
         "--out",
-        dir.to_str().unwrap(),
+        arg(&dir),
         "--rule",
         "translation",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let json: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("tiling.json")).unwrap()).unwrap();
+    ]));
+    let json = read_json(&dir.join("tiling.json"));
     assert_eq!(json["rule"], "translation");
     assert_eq!(json["tiles"].as_array().unwrap().len(), 2);
 }
@@ -59,12 +49,9 @@ fn bad_input_exits_2_with_one_line_naming_the_file() {
         .collect();
     std::fs::write(&convex, format!("{{\"points\": [{}]}}", pts.join(","))).unwrap();
     let o_dir = out.path().join("o");
-    let o_dir = o_dir.to_str().unwrap();
+    let o_dir = arg(&o_dir);
     let cases: [(&[&str], &str); 4] = [
-        (
-            &["tile", "--primary", convex.to_str().unwrap(), "--secondary", "dog", "--out", o_dir],
-            "ellipse.json: shape is convex",
-        ),
+        (&["tile", "--primary", arg(&convex), "--secondary", "dog", "--out", o_dir], "ellipse.json: shape is convex"),
         (
             &["tile", "--primary", "nope.svg", "--secondary", "dog", "--out", o_dir],
             "nope.svg: cannot read: no such file",
@@ -76,11 +63,8 @@ fn bad_input_exits_2_with_one_line_naming_the_file() {
         (&["suggest", "--primary", "camel", "--library", o_dir, "--out", o_dir], "cannot read"),
     ];
     for (args, expected) in cases {
-        let o = dualtile(args);
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
-        let err = stderr(&o);
+        let err = assert_user_error(&dualtile(args), expected, &args);
         assert_eq!(err.lines().count(), 1, "{err}");
-        assert!(err.starts_with("error: ") && err.contains(expected), "{err}");
     }
 }
 
@@ -93,20 +77,9 @@ fn suggest_ranks_a_library_folder() {
         std::fs::copy(format!("{LIBRARY}/{name}.json"), lib.join(format!("{name}.json"))).unwrap();
     }
     let dir = out.path().join("s");
-    let o = dualtile(&[
-        "suggest",
-        "--primary",
-        "camel",
-        "--library",
-        lib.to_str().unwrap(),
-        "--top",
-        "2",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let json: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(dir.join("suggestions.json")).unwrap()).unwrap();
+    let o = dualtile(&["suggest", "--primary", "camel", "--library", arg(&lib), "--top", "2", "--out", arg(&dir)]);
+    assert_success(&o);
+    let json = read_json(&dir.join("suggestions.json"));
     let ranked = json["ranked"].as_array().unwrap();
     let rejected = json["rejected"].as_array().unwrap();
     assert_eq!(ranked.len() + rejected.len(), 3, "every library shape is ranked or rejected");
