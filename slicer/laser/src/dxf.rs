@@ -51,6 +51,50 @@ impl Dxf {
         h
     }
 
+    fn section(&mut self, name: &str) {
+        self.pair(0, "SECTION");
+        self.pair(2, name);
+    }
+
+    fn end_section(&mut self) {
+        self.pair(0, "ENDSEC");
+    }
+
+    fn end_table(&mut self) {
+        self.pair(0, "ENDTAB");
+    }
+
+    /// An x, y, z point under the group codes 10, 20, 30.
+    fn point(&mut self, x: impl std::fmt::Display, y: impl std::fmt::Display, z: impl std::fmt::Display) {
+        self.pair(10, x);
+        self.pair(20, y);
+        self.pair(30, z);
+    }
+
+    /// The common head of an entity (a block's begin and end markers count as
+    /// entities too): type, a new handle, its owner, the paper-space flag and the layer.
+    fn entity(&mut self, kind: &str, owner: &str, paper_space: bool, layer: &str) -> String {
+        let h = self.handle();
+        self.pair(0, kind);
+        self.pair(5, &h);
+        self.pair(330, owner);
+        self.pair(100, "AcDbEntity");
+        if paper_space {
+            self.pair(67, 1);
+        }
+        self.pair(8, layer);
+        h
+    }
+
+    /// A hard-owner dictionary; its entries follow as 3/350 pairs.
+    fn dictionary(&mut self, handle: &str, owner: impl std::fmt::Display) {
+        self.pair(0, "DICTIONARY");
+        self.pair(5, handle);
+        self.pair(330, owner);
+        self.pair(100, "AcDbDictionary");
+        self.pair(281, 1);
+    }
+
     fn record(&mut self, kind: &str, owner: &str, subclass: &str, name: &str) -> String {
         let h = self.handle();
         self.pair(0, kind);
@@ -77,15 +121,12 @@ pub fn write(paths: &[CutPath]) -> String {
 
     // Everything but the header first: the header's $HANDSEED must exceed every handle used.
     let mut body = Dxf { out: String::new(), next_handle: d.next_handle };
-    body.pair(0, "SECTION");
-    body.pair(2, "CLASSES");
-    body.pair(0, "ENDSEC");
-    body.pair(0, "SECTION");
-    body.pair(2, "TABLES");
+    body.section("CLASSES");
+    body.end_section();
+    body.section("TABLES");
 
-    let vport = body.table("VPORT", 0);
-    let _ = vport;
-    body.pair(0, "ENDTAB");
+    body.table("VPORT", 0);
+    body.end_table();
 
     let ltype = body.table("LTYPE", 3);
     for (name, text) in [("ByBlock", ""), ("ByLayer", ""), ("Continuous", "Solid line")] {
@@ -96,7 +137,7 @@ pub fn write(paths: &[CutPath]) -> String {
         body.pair(73, 0);
         body.pair(40, "0.0");
     }
-    body.pair(0, "ENDTAB");
+    body.end_table();
 
     let layer = body.table("LAYER", 1 + ops.len());
     for (name, colour) in std::iter::once(("0", 7)).chain(ops.iter().map(|op| (op.name(), layer_colour(*op)))) {
@@ -105,7 +146,7 @@ pub fn write(paths: &[CutPath]) -> String {
         body.pair(62, colour);
         body.pair(6, "Continuous");
     }
-    body.pair(0, "ENDTAB");
+    body.end_table();
 
     let style = body.table("STYLE", 1);
     body.record("STYLE", &style, "AcDbTextStyleTableRecord", "Standard");
@@ -117,71 +158,45 @@ pub fn write(paths: &[CutPath]) -> String {
     body.pair(42, "2.5");
     body.pair(3, "txt");
     body.pair(4, "");
-    body.pair(0, "ENDTAB");
+    body.end_table();
 
     for name in ["VIEW", "UCS"] {
         body.table(name, 0);
-        body.pair(0, "ENDTAB");
+        body.end_table();
     }
 
     let appid = body.table("APPID", 1);
     body.record("APPID", &appid, "AcDbRegAppTableRecord", "ACAD");
     body.pair(70, 0);
-    body.pair(0, "ENDTAB");
+    body.end_table();
 
-    let dimstyle = body.table("DIMSTYLE", 0);
-    let _ = dimstyle;
+    body.table("DIMSTYLE", 0);
     body.pair(100, "AcDbDimStyleTable");
-    body.pair(0, "ENDTAB");
+    body.end_table();
 
     let block_records = body.table("BLOCK_RECORD", 2);
     let model = body.record("BLOCK_RECORD", &block_records, "AcDbBlockTableRecord", "*Model_Space");
     let paper = body.record("BLOCK_RECORD", &block_records, "AcDbBlockTableRecord", "*Paper_Space");
-    body.pair(0, "ENDTAB");
-    body.pair(0, "ENDSEC");
+    body.end_table();
+    body.end_section();
 
-    body.pair(0, "SECTION");
-    body.pair(2, "BLOCKS");
+    body.section("BLOCKS");
     for (owner, name, paper_space) in [(&model, "*Model_Space", false), (&paper, "*Paper_Space", true)] {
-        let h = body.handle();
-        body.pair(0, "BLOCK");
-        body.pair(5, &h);
-        body.pair(330, owner);
-        body.pair(100, "AcDbEntity");
-        if paper_space {
-            body.pair(67, 1);
-        }
-        body.pair(8, "0");
+        body.entity("BLOCK", owner, paper_space, "0");
         body.pair(100, "AcDbBlockBegin");
         body.pair(2, name);
         body.pair(70, 0);
-        body.pair(10, "0.0");
-        body.pair(20, "0.0");
-        body.pair(30, "0.0");
+        body.point("0.0", "0.0", "0.0");
         body.pair(3, name);
         body.pair(1, "");
-        let h = body.handle();
-        body.pair(0, "ENDBLK");
-        body.pair(5, &h);
-        body.pair(330, owner);
-        body.pair(100, "AcDbEntity");
-        if paper_space {
-            body.pair(67, 1);
-        }
-        body.pair(8, "0");
+        body.entity("ENDBLK", owner, paper_space, "0");
         body.pair(100, "AcDbBlockEnd");
     }
-    body.pair(0, "ENDSEC");
+    body.end_section();
 
-    body.pair(0, "SECTION");
-    body.pair(2, "ENTITIES");
+    body.section("ENTITIES");
     for path in paths {
-        let h = body.handle();
-        body.pair(0, "LWPOLYLINE");
-        body.pair(5, &h);
-        body.pair(330, &model);
-        body.pair(100, "AcDbEntity");
-        body.pair(8, path.operation.name());
+        body.entity("LWPOLYLINE", &model, false, path.operation.name());
         body.pair(100, "AcDbPolyline");
         body.pair(90, path.points.len());
         body.pair(70, u8::from(path.closed));
@@ -191,29 +206,19 @@ pub fn write(paths: &[CutPath]) -> String {
             body.pair(20, num(p.y));
         }
     }
-    body.pair(0, "ENDSEC");
+    body.end_section();
 
-    body.pair(0, "SECTION");
-    body.pair(2, "OBJECTS");
+    body.section("OBJECTS");
     let root = body.handle();
     let group = body.handle();
-    body.pair(0, "DICTIONARY");
-    body.pair(5, &root);
-    body.pair(330, 0);
-    body.pair(100, "AcDbDictionary");
-    body.pair(281, 1);
+    body.dictionary(&root, 0);
     body.pair(3, "ACAD_GROUP");
     body.pair(350, &group);
-    body.pair(0, "DICTIONARY");
-    body.pair(5, &group);
-    body.pair(330, &root);
-    body.pair(100, "AcDbDictionary");
-    body.pair(281, 1);
-    body.pair(0, "ENDSEC");
+    body.dictionary(&group, &root);
+    body.end_section();
     body.pair(0, "EOF");
 
-    d.pair(0, "SECTION");
-    d.pair(2, "HEADER");
+    d.section("HEADER");
     d.pair(9, "$ACADVER");
     d.pair(1, "AC1015");
     d.pair(9, "$HANDSEED");
@@ -223,14 +228,10 @@ pub fn write(paths: &[CutPath]) -> String {
     d.pair(9, "$MEASUREMENT");
     d.pair(70, 1);
     d.pair(9, "$EXTMIN");
-    d.pair(10, num(extent.min.x));
-    d.pair(20, num(extent.min.y));
-    d.pair(30, "0.0");
+    d.point(num(extent.min.x), num(extent.min.y), "0.0");
     d.pair(9, "$EXTMAX");
-    d.pair(10, num(extent.max.x));
-    d.pair(20, num(extent.max.y));
-    d.pair(30, "0.0");
-    d.pair(0, "ENDSEC");
+    d.point(num(extent.max.x), num(extent.max.y), "0.0");
+    d.end_section();
     d.out.push_str(&body.out);
     d.out
 }
