@@ -20,41 +20,15 @@ use crate::scheduler::Notice;
 use crate::server::App;
 use crate::upload::{Staged, next_field, text_field};
 
-/// One line of `GET /api/jobs`.
+/// One line of `GET /api/jobs` (and the job of a `job` event): the stored
+/// job as it is, whose JSON leaves the spec out (see [`Job::spec`]).
 #[derive(Debug, Clone, Serialize)]
-pub struct JobSummary {
-    pub id: i64,
-    pub name: String,
-    pub owner: String,
-    pub kind: String,
-    pub state: JobState,
-    pub printer: Option<String>,
-    pub progress: f64,
-    pub message: Option<String>,
-    pub copies: u32,
-    pub copies_done: u32,
-    pub priority: i32,
-    pub created_ms: i64,
-    pub updated_ms: i64,
-}
+#[serde(transparent)]
+pub struct JobSummary(pub Job);
 
 impl From<&Job> for JobSummary {
-    fn from(j: &Job) -> Self {
-        Self {
-            id: j.id,
-            name: j.name.clone(),
-            owner: j.owner.clone(),
-            kind: j.kind.clone(),
-            state: j.state,
-            printer: j.printer.clone(),
-            progress: j.progress,
-            message: j.message.clone(),
-            copies: j.copies,
-            copies_done: j.copies_done,
-            priority: j.priority,
-            created_ms: j.created_ms,
-            updated_ms: j.updated_ms,
-        }
+    fn from(job: &Job) -> Self {
+        Self(job.clone())
     }
 }
 
@@ -174,7 +148,7 @@ pub async fn list(
     }
     let filter = JobFilter { state, owner: q.owner, kind: q.kind, printer: q.printer, limit: q.limit };
     let jobs = app.shared.db(move |s| s.list(&filter)).await?;
-    let jobs: Vec<JobSummary> = jobs.iter().map(JobSummary::from).collect();
+    let jobs: Vec<JobSummary> = jobs.into_iter().map(JobSummary).collect();
     Ok(Json(serde_json::json!({ "jobs": jobs })))
 }
 
@@ -391,4 +365,62 @@ pub async fn events(
 pub async fn not_found(headers: HeaderMap) -> ApiError {
     let _ = headers;
     ApiError::not_found("no such API path")
+}
+
+#[cfg(test)]
+mod tests {
+    use dualtile_queue::PrintSpec;
+
+    use super::*;
+
+    fn job() -> Job {
+        let spec = JobSpec::Print(PrintSpec {
+            name: "bracket".into(),
+            gcode: "bracket.gcode".into(),
+            printer: Some("mk3s-1".into()),
+            copies: 3,
+            priority: 2,
+            material: None,
+        });
+        Job {
+            id: 7,
+            name: "bracket".into(),
+            owner: "ada".into(),
+            kind: "print".into(),
+            state: JobState::Printing,
+            printer: Some("mk3s-1".into()),
+            progress: 0.25,
+            message: None,
+            copies: 3,
+            copies_done: 1,
+            priority: 2,
+            created_ms: 1_000,
+            updated_ms: 2_000,
+            spec,
+        }
+    }
+
+    /// The job line of `GET /api/jobs` and of `job` events, pinned field by field and in order:
+    /// clients and the OctoPrint shim read it.
+    const SUMMARY: &str = concat!(
+        r#"{"id":7,"name":"bracket","owner":"ada","kind":"print","state":"printing","printer":"mk3s-1","#,
+        r#""progress":0.25,"message":null,"copies":3,"copies_done":1,"priority":2,"created_ms":1000,"#,
+        r#""updated_ms":2000"#,
+    );
+
+    #[test]
+    fn a_job_line_is_every_stored_field_but_the_spec() {
+        let text = serde_json::to_string(&JobSummary::from(&job())).unwrap();
+        assert_eq!(text, format!("{SUMMARY}}}"));
+    }
+
+    #[test]
+    fn a_job_detail_is_the_line_then_the_spec_then_the_artifacts() {
+        let job = job();
+        let text = serde_json::to_string(&detail(&job, vec!["bracket.gcode".into()])).unwrap();
+        let spec = serde_json::to_string(&job.spec).unwrap();
+        assert_eq!(text, format!(r#"{SUMMARY},"spec":{spec},"artifacts":["bracket.gcode"]}}"#));
+        let event = serde_json::to_string(&crate::events::Event::job(&job)).unwrap();
+        assert_eq!(event, format!(r#"{{"type":"job","job":{SUMMARY}}}}}"#));
+    }
 }

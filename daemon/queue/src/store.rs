@@ -53,6 +53,9 @@ pub struct Job {
     pub priority: i32,
     pub created_ms: i64,
     pub updated_ms: i64,
+    /// Not in the job's JSON: a job line (the API's list and events) leaves
+    /// the spec out, and the API's job detail writes it after the line.
+    #[serde(skip_serializing)]
     pub spec: JobSpec,
 }
 
