@@ -1,4 +1,6 @@
 //! Shared fixtures: shipped profiles and tilings made by `dualtile tile`.
+//! To remake them after a change to the tiling search, for each pair `P-S` of [`PAIRS`]:
+//! `dualtile tile --primary P --secondary S --out DIR` and copy `DIR/tiling.json` to `tests/fixtures/P-S.json`.
 #![allow(dead_code)]
 use std::path::PathBuf;
 
