@@ -141,11 +141,13 @@ fn a_closed_pebble_read_from_obj_is_cut_along_its_bottom_seam_and_closed_again()
     check_written(&out, 1.2, r.tiles_cut, 0);
     // No hole comes within a connector width of the seam (in the plane, where the seam is the map's outline).
     let options = coarse(20);
-    let transform = dualtile_shell::placement_transform(&r.placement.unwrap());
-    let pattern = dualtile_shell::pattern::hollow_islands(&tiling(), transform, options.connector_width_mm).unwrap();
+    let widths = vec![options.connector_width_mm; tiling().tiling_vertices.len()];
+    let pattern = dualtile_shell::pattern::placed_pattern(&tiling(), &r.placement.unwrap(), &widths).unwrap();
     let mut cut_options = options.cut.clone();
     cut_options.margin_mm = options.connector_width_mm;
-    let cut = dualtile_shell::cut(&model.surface, &pattern, &cut_options).unwrap();
+    cut_options.bridge_mm = options.connector_width_mm;
+    cut_options.max_anisotropy = dualtile_shell::from_model::MODEL_MAX_ANISOTROPY;
+    let cut = dualtile_shell::cut(&model.surface, &pattern.hollows, &cut_options).unwrap();
     assert!(cut.holes_cut > 0 && cut.holes_dropped_at_boundary > 0, "some holes meet the seam and are dropped");
     let uv = |v: u32| dualtile_geom::Point::from_array(model.surface.uv[v as usize]);
     for hole in &cut.holes_uv {
