@@ -254,6 +254,10 @@ fn a_20k_face_pebble_with_150_tiles() {
     let cut = started.elapsed().as_secs_f64();
     let dir = tempfile::tempdir().unwrap();
     shell.write(dir.path(), 200).unwrap();
+    // PEBBLE_OUT=docs/pebble keeps the files (the README's render comes from here).
+    if let Some(keep) = std::env::var_os("PEBBLE_OUT") {
+        shell.write(Path::new(&keep), 400).unwrap();
+    }
     let r = &shell.report;
     let thinnest = check_written(dir.path(), 1.2, r.tiles_cut, 0);
     println!(
