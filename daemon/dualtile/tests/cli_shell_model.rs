@@ -31,7 +31,8 @@ fn the_shipped_pebble_becomes_one_closed_shell() {
     let out = tmp.path().join("pebble");
     let o = shell(&root().join("models/pebble.obj"), &out, &["--tiles", "25", "--seam", "-z"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(String::from_utf8_lossy(&o.stdout).contains("hollow tiles cut"));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("hollow tiles cut") && stdout.contains("too near a seam or rim"), "{stdout}");
     let json: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("shell.json")).unwrap()).unwrap();
     let tiles = json["tiles_cut"].as_i64().unwrap();
     assert!(tiles >= 10, "{json}");

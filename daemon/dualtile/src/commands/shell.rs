@@ -90,10 +90,11 @@ pub fn run(args: &ShellArgs) -> Result<(), Failure> {
     shell.write(&args.out, options.render_px).map_err(Failure::user)?;
     let r = &shell.report;
     println!(
-        "{} hollow tiles cut ({} left solid), volume {:.1} cm³, size {:.1} x {:.1} x {:.1} mm, thinnest wall {:.2} mm \
+        "{} hollow tiles cut ({} left solid, {} of them too near a seam or rim), volume {:.1} cm³, size {:.1} x {:.1} x {:.1} mm, thinnest wall {:.2} mm \
          -> {}",
         r.tiles_cut,
         r.tiles_left_solid,
+        r.tiles_left_solid_at_boundary,
         r.volume_cm3,
         r.size_mm[0],
         r.size_mm[1],
