@@ -56,7 +56,11 @@ pub fn write(mesh: &Mesh) -> Vec<u8> {
 /// A 3MF package around a model part's XML text.
 fn package(model: &str) -> Vec<u8> {
     let mut zip = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
-    let options = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    // Deflate's fastest level: a shell's model XML is tens of MB, and level 6 spent seconds on it for a file
+    // only about a fifth smaller.
+    let options = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .compression_level(Some(1));
     // Writing into memory cannot fail but for allocation, which aborts anyway.
     for (name, body) in [("[Content_Types].xml", CONTENT_TYPES), ("_rels/.rels", RELS), (MODEL_PATH, model)] {
         zip.start_file(name, options).expect("in-memory zip");

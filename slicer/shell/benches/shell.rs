@@ -3,7 +3,7 @@
 use std::path::Path;
 use std::time::Instant;
 
-use dualtile_shell::{Primitive, Scale, ShellOptions, make_shell};
+use dualtile_shell::{Primitive, Scale, ShellOptions, choose_placement, shell_with_connector_widths};
 use dualtile_tiling::Tiling;
 
 fn main() {
@@ -13,12 +13,24 @@ fn main() {
     options.scale = Scale::Tiles(150);
     let out = tempfile::tempdir().expect("a temporary folder");
     let mut times = Vec::new();
-    for run in 0..3 {
+    // SHELL_BENCH_RUNS=1 for profiling one run.
+    let runs: usize = std::env::var("SHELL_BENCH_RUNS").ok().and_then(|r| r.parse().ok()).unwrap_or(3).max(1);
+    for run in 0..runs {
         let start = Instant::now();
         let surface = Primitive::parse("sphere:100").expect("a valid primitive").surface(options.cut.edge_mm);
-        let shell = make_shell(&surface, &tiling, &options).expect("the sphere shell");
+        // make_shell's two steps, timed apart.
+        let placement = choose_placement(&surface, &tiling, &options).expect("a placement");
+        let placed = start.elapsed().as_secs_f64();
+        let widths = vec![options.connector_width_mm; tiling.tiling_vertices.len()];
+        let shell = shell_with_connector_widths(&surface, &tiling, placement, &widths, &options).expect("the shell");
+        let built = start.elapsed().as_secs_f64();
         shell.write(out.path(), options.render_px).expect("files written");
         let seconds = start.elapsed().as_secs_f64();
+        println!(
+            "run {run}: placement {placed:.2} s, cut + thicken + checks {:.2} s, files {:.2} s",
+            built - placed,
+            seconds - built
+        );
         times.push(seconds);
         let r = &shell.report;
         println!(
@@ -27,5 +39,8 @@ fn main() {
         );
     }
     times.sort_by(f64::total_cmp);
-    println!("sphere:100, 150 tiles, tiling + model -> written shell: median {:.2} s (target < 5 s)", times[1]);
+    println!(
+        "sphere:100, 150 tiles, tiling + model -> written shell: median {:.2} s (target < 5 s)",
+        times[times.len() / 2]
+    );
 }

@@ -488,7 +488,12 @@ fn root(fan: &mut [usize], i: usize) -> usize {
     while fan[r] != r {
         r = fan[r];
     }
-    fan[i] = r;
+    let mut j = i;
+    while fan[j] != r {
+        let next = fan[j];
+        fan[j] = r;
+        j = next;
+    }
     r
 }
 
@@ -655,14 +660,41 @@ fn triangulate(
     );
     let _ = result;
     let points: Vec<Point> = cdt.vertices().map(|v| Point::new(v.position().x, v.position().y)).collect();
-    let triangles = cdt
-        .inner_faces()
-        .map(|f| f.vertices().map(|v| v.fix().index() as u32))
-        .filter(|t| {
-            let c = (points[t[0] as usize] + points[t[1] as usize] + points[t[2] as usize]) / 3.0;
-            inside(c)
-        })
-        .collect();
+    let faces: Vec<[u32; 3]> = cdt.inner_faces().map(|f| f.vertices().map(|v| v.fix().index() as u32)).collect();
+    // Region membership only changes across a constraint: faces joined by other edges are one patch, and a few
+    // members of each patch say where the whole patch is (one point-in-region test per patch instead of per face,
+    // which dominated the cut on a sphere's 160 holes). A patch whose samples disagree (a constraint that did not
+    // go in) is tested face by face.
+    let mut slot = vec![usize::MAX; cdt.num_all_faces()];
+    for (i, f) in cdt.inner_faces().enumerate() {
+        slot[f.fix().index()] = i;
+    }
+    let mut patch: Vec<usize> = (0..faces.len()).collect();
+    for (i, f) in cdt.inner_faces().enumerate() {
+        for e in f.adjacent_edges() {
+            if e.is_constraint_edge() {
+                continue;
+            }
+            if let Some(g) = e.rev().face().as_inner() {
+                let (a, b) = (root(&mut patch, i), root(&mut patch, slot[g.fix().index()]));
+                patch[a] = b;
+            }
+        }
+    }
+    let centroid = |t: &[u32; 3]| (points[t[0] as usize] + points[t[1] as usize] + points[t[2] as usize]) / 3.0;
+    let mut members: HashMap<usize, Vec<usize>> = HashMap::new();
+    for i in 0..faces.len() {
+        members.entry(root(&mut patch, i)).or_default().push(i);
+    }
+    let mut keep = vec![false; faces.len()];
+    for list in members.values() {
+        let samples = [list[0], list[list.len() / 2], list[list.len() - 1]].map(|i| inside(centroid(&faces[i])));
+        let uniform = samples.iter().all(|&s| s == samples[0]);
+        for &i in list {
+            keep[i] = if uniform { samples[0] } else { inside(centroid(&faces[i])) };
+        }
+    }
+    let triangles = faces.into_iter().zip(keep).filter_map(|(t, k)| k.then_some(t)).collect();
     Ok((points, triangles))
 }
 
