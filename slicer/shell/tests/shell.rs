@@ -102,7 +102,7 @@ fn a_period_in_mm_sets_the_scale_and_wraps_exactly() {
     assert!((period / 25.0 - 1.0).abs() < 0.5, "{period}");
 }
 
-/// The README's sphere at full resolution: `cargo test --release -p dualtile-shell -- --ignored`.
+/// The README's sphere at full resolution: `cargo test --release -p dualtile-shell --test shell -- --ignored`.
 #[test]
 #[ignore = "full-resolution 100 mm sphere: about a minute in release on the shared machine"]
 fn the_100_mm_sphere_with_about_150_tiles_is_one_closed_shell() {
@@ -154,5 +154,25 @@ fn the_pattern_fabricates_at_every_scale_a_sphere_placement_tries() {
         options.scale = 0.12 + 0.02 * f64::from(k);
         let pattern = dualtile_pattern::fabricate(&tiling(), &options);
         assert!(pattern.is_ok(), "scale {}: {:?}", options.scale, pattern.err());
+    }
+}
+
+/// The README's lampshade and a bowl and a vase at the README's resolution (2 mm edges, the prusa-mk3s profile's
+/// 1.2 mm wall and 1.5 mm connectors): genus from the written STL equals the holes cut.
+#[test]
+#[ignore = "full-resolution lampshade, bowl and vase: about half a minute in release on the shared machine"]
+fn the_readme_lampshade_bowl_and_vase_have_a_tunnel_per_hole() {
+    for (spec, tiles, rims) in [("cylinder:80x120", 60, 2), ("bowl:100", 80, 1), ("vase:80x150", 120, 1)] {
+        let surface = Primitive::parse(spec).unwrap().surface(2.0);
+        let mut options = ShellOptions::default();
+        options.scale = Scale::Tiles(tiles);
+        options.connector_width_mm = 1.5;
+        let shell = make_shell(&surface, &tiling(), &options).unwrap();
+        let r = &shell.report;
+        assert!(r.tiles_cut * 10 >= tiles * 7 && r.tiles_cut * 10 <= tiles * 13, "{spec}: {r:?}");
+        assert_eq!(r.boundary_loops, r.tiles_cut + rims, "{spec}");
+        let dir = tempfile::tempdir().unwrap();
+        shell.write(dir.path(), 200).unwrap();
+        check_written(dir.path(), 1.2, r.tiles_cut, rims);
     }
 }
