@@ -31,17 +31,25 @@ fn main() {
         // make_shell's two steps, timed apart.
         let placement = choose_placement(&surface, &tiling, &options).expect("a placement");
         let placed = start.elapsed().as_secs_f64();
+        let cpu_placed = cpu_seconds();
         let widths = vec![options.connector_width_mm; tiling.tiling_vertices.len()];
         let shell = shell_with_connector_widths(&surface, &tiling, placement, &widths, &options).expect("the shell");
         let built = start.elapsed().as_secs_f64();
+        let cpu_built = cpu_seconds();
         shell.write(out.path(), options.render_px).expect("files written");
         let seconds = start.elapsed().as_secs_f64();
         let cpu = cpu_start.zip(cpu_seconds()).map_or(f64::NAN, |(a, b)| b - a);
         cpu_times.push(cpu);
+        let cpu_now = cpu_seconds();
+        let span = |a: Option<f64>, b: Option<f64>| a.zip(b).map_or(f64::NAN, |(a, b)| b - a);
         println!(
-            "run {run}: placement {placed:.2} s, cut + thicken + checks {:.2} s, files {:.2} s",
+            "run {run}: placement {placed:.2} s ({:.2} s CPU), cut + thicken + checks {:.2} s ({:.2} s CPU), files \
+             {:.2} s ({:.2} s CPU)",
+            span(cpu_start, cpu_placed),
             built - placed,
-            seconds - built
+            span(cpu_placed, cpu_built),
+            seconds - built,
+            span(cpu_built, cpu_now),
         );
         times.push(seconds);
         let r = &shell.report;

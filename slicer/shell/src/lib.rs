@@ -244,11 +244,22 @@ pub fn choose_placement(
     if faithful <= 0.0 {
         return Err(ShellError::Placement("no part of the surface's map is faithful enough to cut holes in".into()));
     }
-    // The holes the cut would take at a placement, counted on the pattern it would fabricate there.
+    // The holes the cut would take at a placement, counted on the pattern fabricated there, or at a scale within
+    // 3 % of it and scaled (connectors then off by at most 3 %, a few hundredths of a mm): fabricating is most of
+    // the cost of a candidate, and the candidates' scales cluster.
     let widths = vec![options.connector_width_mm; tiling.tiling_vertices.len()];
-    let count = |p: &Placement| -> Result<usize, ShellError> {
-        let pattern = pattern::placed_pattern(tiling, p, &widths)?;
-        Ok(cut::choose_holes(surface, &pattern.hollows, &options.cut).unique)
+    let mut fabricated: Vec<(f64, PeriodicPattern)> = Vec::new();
+    let mut count = |p: &Placement| -> Result<usize, ShellError> {
+        let near = fabricated.iter().position(|(s, _)| (p.scale / s - 1.0).abs() <= 0.03);
+        let k = if let Some(k) = near {
+            k
+        } else {
+            fabricated.push((p.scale, pattern::fabricated_at(tiling, p.scale, &widths)?.hollows));
+            fabricated.len() - 1
+        };
+        let (scale, hollows) = &fabricated[k];
+        let transform = p.rest_transform() * DAffine2::from_scale(Point::splat(p.scale / scale));
+        Ok(cut::choose_holes(surface, &pattern::transform_pattern(hollows, transform), &options.cut).unique)
     };
     let target_scale = match options.scale {
         Scale::Tiles(n) => (faithful * hollows / (n as f64 * cell_area)).sqrt(),

@@ -21,11 +21,9 @@ pub const SIMPLIFY_MM: f64 = 0.005;
 /// tiling vertex (`widths_mm[i]` for `Tiling::tiling_vertices[i]`), then turned by the placement's rotation.
 /// The returned pattern's `connectors` are in the plane, in the order of `Tiling::tiling_vertices`.
 pub fn placed_pattern(tiling: &Tiling, placement: &Placement, widths_mm: &[f64]) -> Result<Pattern, ShellError> {
-    let mut options = PatternOptions::default().with_widths(widths_mm.to_vec());
-    options.scale = placement.scale;
-    let fabricated = fabricate(tiling, &options).map_err(|e| ShellError::Pattern(e.to_string()))?;
+    let fabricated = fabricated_at(tiling, placement.scale, widths_mm)?;
     let rest = placement.rest_transform();
-    let hollows = transform_pattern(&simplified(&fabricated.hollows), rest);
+    let hollows = transform_pattern(&fabricated.hollows, rest);
     Ok(Pattern {
         lattice: hollows.lattice,
         hollows,
@@ -36,6 +34,14 @@ pub fn placed_pattern(tiling: &Tiling, placement: &Placement, widths_mm: &[f64])
             .collect(),
         solid_tiles: fabricated.solid_tiles.iter().map(|p| p.transformed(rest)).collect(),
     })
+}
+
+/// `fabricate` at `scale` with one width per tiling vertex, hole outlines simplified, not turned.
+pub fn fabricated_at(tiling: &Tiling, scale: f64, widths_mm: &[f64]) -> Result<Pattern, ShellError> {
+    let mut options = PatternOptions::default().with_widths(widths_mm.to_vec());
+    options.scale = scale;
+    let fabricated = fabricate(tiling, &options).map_err(|e| ShellError::Pattern(e.to_string()))?;
+    Ok(Pattern { hollows: simplified(&fabricated.hollows), ..fabricated })
 }
 
 /// Islands with the offsets' round-join points thinned to [`SIMPLIFY_MM`]: points a few µm apart only make
