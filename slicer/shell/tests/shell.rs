@@ -176,3 +176,46 @@ fn the_readme_lampshade_bowl_and_vase_have_a_tunnel_per_hole() {
         check_written(dir.path(), 1.2, r.tiles_cut, rims);
     }
 }
+
+/// Boundary loops of a mesh as vertex lists.
+fn boundary_loops(mesh: &Mesh) -> Vec<Vec<u32>> {
+    let open = dualtile_shell::thicken::open_edges(mesh);
+    let next: std::collections::HashMap<u32, u32> = open.iter().copied().collect();
+    let mut seen = std::collections::HashSet::new();
+    let mut loops = Vec::new();
+    for &(start, _) in &open {
+        let mut ring = Vec::new();
+        let mut v = start;
+        while seen.insert(v) {
+            ring.push(v);
+            v = next[&v];
+        }
+        if !ring.is_empty() {
+            loops.push(ring);
+        }
+    }
+    loops
+}
+
+#[test]
+fn bridges_between_holes_are_a_connector_wide_on_the_sphere_itself() {
+    // The sphere's map shrinks the plane by r/R away from the equator; without widening, a 1.5 mm connector of the
+    // plane would be 0.8 mm on the surface at the edge of the cut zone.
+    let surface = Primitive::parse("sphere:60").unwrap().surface(4.0);
+    let shell = make_shell(&surface, &tiling(), &coarse(25)).unwrap();
+    let loops = boundary_loops(&shell.mid);
+    assert_eq!(loops.len(), shell.report.tiles_cut);
+    let mut closest = f64::INFINITY;
+    for (i, a) in loops.iter().enumerate() {
+        for b in &loops[i + 1..] {
+            for &p in a {
+                for &q in b {
+                    closest = closest.min(shell.mid.vertices[p as usize].distance(shell.mid.vertices[q as usize]));
+                }
+            }
+        }
+    }
+    // The pattern stage's own tolerance; without the widening this sphere's holes come 1.446 mm apart.
+    let tolerance = dualtile_pattern::tolerance::GAP_TOLERANCE_MM;
+    assert!(closest >= 1.5 - tolerance, "holes {closest:.3} mm apart on the surface");
+}
