@@ -142,10 +142,12 @@ fn a_closed_pebble_read_from_obj_is_cut_along_its_bottom_seam_and_closed_again()
     // No hole comes within a connector width of the seam (in the plane, where the seam is the map's outline).
     let options = coarse(20);
     let widths = vec![options.connector_width_mm; tiling().tiling_vertices.len()];
-    let pattern = dualtile_shell::pattern::placed_pattern(&tiling(), &r.placement.unwrap(), &widths).unwrap().hollows;
+    let pattern = dualtile_shell::pattern::placed_pattern(&tiling(), &r.placement.unwrap(), &widths).unwrap();
     let mut cut_options = options.cut.clone();
     cut_options.margin_mm = options.connector_width_mm;
-    let cut = dualtile_shell::cut(&model.surface, &pattern, &cut_options).unwrap();
+    cut_options.bridge_mm = options.connector_width_mm;
+    cut_options.max_anisotropy = dualtile_shell::from_model::MODEL_MAX_ANISOTROPY;
+    let cut = dualtile_shell::cut(&model.surface, &pattern.hollows, &cut_options).unwrap();
     assert!(cut.holes_cut > 0 && cut.holes_dropped_at_boundary > 0, "some holes meet the seam and are dropped");
     let uv = |v: u32| dualtile_geom::Point::from_array(model.surface.uv[v as usize]);
     for hole in &cut.holes_uv {
@@ -252,6 +254,10 @@ fn a_20k_face_pebble_with_150_tiles() {
     let cut = started.elapsed().as_secs_f64();
     let dir = tempfile::tempdir().unwrap();
     shell.write(dir.path(), 200).unwrap();
+    // PEBBLE_OUT=docs/pebble keeps the files (the README's render comes from here).
+    if let Some(keep) = std::env::var_os("PEBBLE_OUT") {
+        shell.write(Path::new(&keep), 400).unwrap();
+    }
     let r = &shell.report;
     let thinnest = check_written(dir.path(), 1.2, r.tiles_cut, 0);
     println!(
