@@ -15,6 +15,7 @@ pub mod shape;
 pub use import::{ImportError, load_shape, parse_shape};
 pub use shape::{Shape, ShapeError, ShapeOptions};
 pub mod candidates;
+pub mod flow;
 pub mod morph;
 pub mod rules;
 pub mod search;

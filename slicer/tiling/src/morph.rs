@@ -101,6 +101,8 @@ pub struct Coupled {
     pub hollow: Deformation,
     /// E of Eq. 1.
     pub energy: f64,
+    /// The λ that `energy` is measured with.
+    pub lambda: f64,
     /// Weight of S1 in each of the four arcs (1 = S1's arc unchanged).
     pub weights: [f64; 4],
     /// S2 as aligned to T2 (for previews).
@@ -261,7 +263,7 @@ fn fit_corners(s2: &Polygon, corners: &[Point], start: [f64; 4]) -> ([f64; 4], D
 }
 
 /// The point of `ring`'s boundary nearest to `q`.
-fn nearest_on(ring: &Polygon, q: Point) -> Point {
+pub(crate) fn nearest_on(ring: &Polygon, q: Point) -> Point {
     let pts = ring.points();
     let mut best = (f64::INFINITY, q);
     for (i, &a) in pts.iter().enumerate() {
@@ -296,7 +298,7 @@ pub fn phi(t: &Polygon, s: &Polygon) -> f64 {
 /// Eq. 3 is taken after the best similarity alignment; the point-to-point
 /// fit the morph starts from is only a guess at it. Iterative closest point
 /// (source onto tile) refines it; the alignment with the lowest phi is kept.
-fn best_alignment(t: &Polygon, source_aligned: &Polygon, steps: usize) -> (f64, Polygon) {
+pub(crate) fn best_alignment(t: &Polygon, source_aligned: &Polygon, steps: usize) -> (f64, Polygon) {
     let start = phi(t, source_aligned);
     if steps == 0 {
         return (start, source_aligned.clone());
@@ -431,7 +433,7 @@ pub fn morph(
         let (solid, _) = deformation(&t1, &s1.outline.transformed(s1_fit), &Tar::of(&t1, n), &tar_s1, 0);
         let (hollow, s2_aligned) = deformation(&t2, &s2_aligned, &Tar::of(&t2, n), &tar_s2, options.icp_steps);
         let energy = options.lambda * solid.f() + (1.0 - options.lambda) * hollow.f();
-        Some(Coupled { arcs, t1, t2, solid, hollow, energy, weights: w, s2_aligned })
+        Some(Coupled { arcs, t1, t2, solid, hollow, energy, lambda: options.lambda, weights: w, s2_aligned })
     };
 
     // One coupled pair from finished arcs; S2's alignment starts from the
@@ -443,7 +445,7 @@ pub fn morph(
         let guess = from.s2_aligned.transformed(similarity_fit(from.t2.points(), t2.points()));
         let (hollow, s2_aligned) = deformation(&t2, &guess, &Tar::of(&t2, n), &tar_s2, options.icp_steps);
         let energy = options.lambda * solid.f() + (1.0 - options.lambda) * hollow.f();
-        Some(Coupled { arcs, t1, t2, solid, hollow, energy, weights: w, s2_aligned })
+        Some(Coupled { arcs, t1, t2, solid, hollow, energy, lambda: options.lambda, weights: w, s2_aligned })
     };
     let better = |c: &Option<Coupled>, best: &Option<Coupled>| match (c, best) {
         (Some(c), Some(b)) => c.energy < b.energy,
@@ -568,7 +570,7 @@ pub fn polish(c: &mut Coupled, options: &MorphOptions) {
         c.hollow.phi = hollow;
         c.s2_aligned = aligned;
     }
-    c.energy = options.lambda * c.solid.f() + (1.0 - options.lambda) * c.hollow.f();
+    c.energy = c.lambda * c.solid.f() + (1.0 - c.lambda) * c.hollow.f();
 }
 
 #[cfg(test)]

@@ -6,6 +6,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::candidates::candidate_vertices;
+use crate::flow::{FlowOptions, flow};
 use crate::morph::{Coupled, MorphOptions, morph, polish};
 use crate::rules::{Layout, Rule, nearest_parallelogram, pin_arcs, split_arcs};
 use crate::shape::Shape;
@@ -49,6 +50,26 @@ pub struct SearchOptions {
     /// ([`polish`]) and are ranked again (default 4). In `suggest`, 0 also
     /// leaves the refined shapes unpolished.
     pub polish: usize,
+    /// The area flow run on the polished schemes at λ; a scheme keeps its
+    /// result only where Liu's E falls ([`crate::flow`]).
+    pub flow: FlowOptions,
+    /// Choose λ per pair instead of using `morph.lambda` (default false,
+    /// which is Liu's fixed λ): the polished schemes are flowed along
+    /// [`AUTO_LAMBDAS`], each flow starting where the previous ended, and the
+    /// (scheme, λ) with the lowest [`target_score`] wins; its `energy` is E
+    /// at that λ (recorded as `Coupled::lambda`).
+    pub auto_lambda: bool,
+}
+
+/// The fidelity targets the automatic λ aims at (φ of Eq. 3).
+pub const TARGET_PHI_SOLID: f64 = 0.15;
+pub const TARGET_PHI_HOLLOW: f64 = 0.30;
+/// λ values the automatic choice walks through, from Liu's default down.
+pub const AUTO_LAMBDAS: [f64; 6] = [0.5, 0.4, 0.35, 0.3, 0.25, 0.2];
+
+/// max(φ1 / 0.15, φ2 / 0.30): at most 1 when both targets are met.
+pub fn target_score(c: &Coupled) -> f64 {
+    (c.solid.phi / TARGET_PHI_SOLID).max(c.hollow.phi / TARGET_PHI_HOLLOW)
 }
 
 impl Default for SearchOptions {
@@ -65,6 +86,8 @@ impl Default for SearchOptions {
             mirror: true,
             morph: MorphOptions::default(),
             polish: 4,
+            flow: FlowOptions::default(),
+            auto_lambda: false,
         }
     }
 }
@@ -318,13 +341,71 @@ pub fn tile(s1: &Shape, s2: &Shape, top_k: usize, options: &SearchOptions) -> Re
     // Stable: ties keep the unmirrored, lower-index scheme first.
     done.sort_by(|a, b| a.coupled.energy.total_cmp(&b.coupled.energy));
     let polished = if options.polish == 0 { 0 } else { options.polish.max(top_k).min(done.len()) };
-    done[..polished].par_iter_mut().for_each(|c| polish(&mut c.coupled, &options.morph));
+    done[..polished].par_iter_mut().for_each(|c| {
+        polish(&mut c.coupled, &options.morph);
+        flow_at_lambda(c, s1, options);
+    });
     done.sort_by(|a, b| a.coupled.energy.total_cmp(&b.coupled.energy));
+    if options.auto_lambda {
+        done[..polished].par_iter_mut().for_each(|c| trade(c, s1, options));
+        // The traded schemes first, by score; the rest keep their order.
+        done[..polished].sort_by(|a, b| {
+            target_score(&a.coupled)
+                .total_cmp(&target_score(&b.coupled))
+                .then(a.coupled.energy.total_cmp(&b.coupled.energy))
+        });
+    }
     if done.is_empty() {
         return Err(no_scheme());
     }
     done.truncate(top_k.max(1));
     Ok(done)
+}
+
+/// The area flow at the scheme's λ, kept where it lowers Liu's E.
+fn flow_at_lambda(c: &mut Candidate, s1: &Shape, options: &SearchOptions) {
+    if options.flow.rounds == 0 {
+        return;
+    }
+    let lambda = c.coupled.lambda;
+    let found = flow(
+        &c.scheme.layout,
+        &c.coupled,
+        &s1.outline,
+        &c.coupled.s2_aligned,
+        lambda,
+        options.morph.match_points,
+        &options.flow,
+    );
+    if let Some(f) = found
+        && f.energy < c.coupled.energy
+    {
+        c.coupled = f;
+    }
+}
+
+/// Walks λ down [`AUTO_LAMBDAS`], flowing from the previous λ's result,
+/// and keeps the state with the lowest [`target_score`].
+fn trade(c: &mut Candidate, s1: &Shape, options: &SearchOptions) {
+    let mut best = c.coupled.clone();
+    let mut current = c.coupled.clone();
+    for lambda in AUTO_LAMBDAS {
+        if let Some(f) = flow(
+            &c.scheme.layout,
+            &current,
+            &s1.outline,
+            &current.s2_aligned,
+            lambda,
+            options.morph.match_points,
+            &options.flow,
+        ) {
+            current = f;
+        }
+        if target_score(&current) < target_score(&best) {
+            best = current.clone();
+        }
+    }
+    c.coupled = best;
 }
 
 /// A library shape ranked as S2 for a given S1.
@@ -402,6 +483,7 @@ pub fn suggest(
         if let Some(mut best) = rank(options, &s.shape, options.shortlist_per_rule) {
             if options.polish > 0 {
                 polish(&mut best.coupled, &options.morph);
+                flow_at_lambda(&mut best, s1, options);
             }
             if best.coupled.energy <= s.energy {
                 s.energy = best.coupled.energy;

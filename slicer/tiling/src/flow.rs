@@ -1,0 +1,241 @@
+//! The area flow: a descent on Liu's Eq. 3 of both tiles at once, run after
+//! the morph on the finished schemes.
+//!
+//! The morph blends whole arcs towards targets fixed before it starts, so
+//! an arc that is right in one place and wrong in another can only move
+//! as a whole. Here every arc point moves on its own, along T1's normal,
+//! with the tiling vertices fixed. Because the arc is shared, a point that
+//! moves out of T1 moves into T2 by the same amount, so one normal speed
+//! serves both tiles: the derivative of each tile's symmetric difference
+//! with its aligned source is ±1 per unit area depending on which side of
+//! the source boundary the point lies, so the speed is the signed distance
+//! to each aligned source (clamped to a band, where it becomes that sign),
+//! weighted by λ / area(T1) and (1 − λ) / area(T2). Steps are accepted only
+//! when λ·φ1 + (1 − λ)·φ2 falls and both tiles stay simple; every round
+//! re-aligns S1 and S2 to the current tiles by ICP, which is what lets
+//! both tiles improve together (Koizumi & Sugihara's alternation of shape
+//! fit and alignment, on areas instead of point distances).
+use dualtile_geom::{Point, Polygon};
+
+use crate::morph::{Coupled, Deformation, best_alignment, nearest_on, phi};
+use crate::rules::Layout;
+use crate::tar::{DswOptions, Tar, dsw};
+
+/// Options of the area flow (defaults measured on the shipped pairs, see
+/// the README's Tilings section).
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct FlowOptions {
+    /// Re-alignment rounds (default 6; 0 switches the flow off).
+    pub rounds: usize,
+    /// Normal steps per round (default 6).
+    pub steps: usize,
+    /// Largest move of a point per step, as a share of T1's bounding-box
+    /// diagonal (default 0.01).
+    pub step: f64,
+    /// A point this close to a source's boundary (share of the diagonal)
+    /// counts as on it, where moving either way costs (default 0.002).
+    pub on_boundary: f64,
+    /// Passes of a [1 2 1] / 4 filter over the speeds along each arc (default 1).
+    pub smoothing: usize,
+    /// ICP steps of each re-alignment (default 4).
+    pub icp_steps: usize,
+}
+
+impl Default for FlowOptions {
+    fn default() -> Self {
+        Self { rounds: 6, steps: 6, step: 0.01, on_boundary: 0.002, smoothing: 1, icp_steps: 4 }
+    }
+}
+
+/// Signed distance from `p` to `ring`'s boundary: positive inside.
+fn signed_distance(ring: &Polygon, p: Point) -> f64 {
+    let d = nearest_on(ring, p).distance(p);
+    if ring.contains(p) { d } else { -d }
+}
+
+/// `count` points evenly spaced by arc length along an open polyline, ends kept.
+fn resample_open(arc: &[Point], count: usize) -> Vec<Point> {
+    let lengths: Vec<f64> = arc.windows(2).map(|w| w[0].distance(w[1])).collect();
+    let total: f64 = lengths.iter().sum();
+    if count < 2 || total <= 0.0 {
+        return arc.to_vec();
+    }
+    let mut out = Vec::with_capacity(count);
+    let (mut edge, mut start) = (0usize, 0.0);
+    for k in 0..count {
+        let s = total * k as f64 / (count - 1) as f64;
+        while edge + 1 < lengths.len() && s > start + lengths[edge] {
+            start += lengths[edge];
+            edge += 1;
+        }
+        let t = if lengths[edge] > 0.0 { ((s - start) / lengths[edge]).clamp(0.0, 1.0) } else { 0.0 };
+        out.push(arc[edge].lerp(arc[edge + 1], t));
+    }
+    out[0] = arc[0];
+    out[count - 1] = arc[arc.len() - 1];
+    out
+}
+
+/// (φ1, φ2) against fixed alignments, or `None` if the arcs do not tile.
+fn phis(layout: &Layout, arcs: &[Vec<Point>; 4], a1: &Polygon, a2: &Polygon) -> Option<(f64, f64)> {
+    let (t1, t2) = layout.couple(arcs).ok()?;
+    Some((phi(&t1, a1), phi(&t2, a2)))
+}
+
+/// What one step needs to know about the current tiles.
+struct Frame<'a> {
+    a1: &'a Polygon,
+    a2: &'a Polygon,
+    lambda: f64,
+    /// Current φ and area of each tile.
+    phi: (f64, f64),
+    area: (f64, f64),
+    /// Distances below this count as on the source's boundary.
+    on: f64,
+}
+
+impl Frame<'_> {
+    /// Signed normal move of an arc point p (T1 outwards, T2 inwards at its
+    /// placed copy q) that lowers λ·φ1 + (1 − λ)·φ2 to first order, at most
+    /// `h` and never past the source boundary where the rate changes sign.
+    fn delta(&self, p: Point, q: Point, h: f64) -> f64 {
+        let (d1, d2) = (signed_distance(self.a1, p), signed_distance(self.a2, q));
+        let (l1, l2) = (self.lambda / self.area.0, (1.0 - self.lambda) / self.area.1);
+        let (keep1, keep2) = (1.0 - self.phi.0, 1.0 - self.phi.1);
+        // d(xor)/d(area) is −1 where a tile grows into its source and
+        // +1 − φ where it grows out of it (the union grows too); on the
+        // boundary either move costs.
+        let grow1 = if d1 > self.on { -l1 } else { l1 * keep1 };
+        let shrink1 = if d1 < -self.on { -l1 * keep1 } else { l1 };
+        let grow2 = if d2 > self.on { -l2 } else { l2 * keep2 };
+        let shrink2 = if d2 < -self.on { -l2 * keep2 } else { l2 };
+        // Moving outwards grows T1 and shrinks T2.
+        let (out, inward) = (grow1 + shrink2, shrink1 + grow2);
+        if out < 0.0 && out <= inward {
+            let mut reach = h;
+            if d1 > self.on {
+                reach = reach.min(d1);
+            }
+            if d2 < -self.on {
+                reach = reach.min(-d2);
+            }
+            reach
+        } else if inward < 0.0 {
+            let mut reach = h;
+            if d1 < -self.on {
+                reach = reach.min(-d1);
+            }
+            if d2 > self.on {
+                reach = reach.min(d2);
+            }
+            -reach
+        } else {
+            0.0
+        }
+    }
+}
+
+/// One normal step of at most `h` mm.
+fn step_arcs(layout: &Layout, arcs: &[Vec<Point>; 4], frame: &Frame, smoothing: usize, h: f64) -> [Vec<Point>; 4] {
+    std::array::from_fn(|k| {
+        let arc = &arcs[k];
+        let m = arc.len();
+        if m < 3 {
+            return arc.clone();
+        }
+        let piece = layout.pieces.iter().find(|p| p.arc == k).expect("every arc is one piece of the hollow");
+        let mut delta: Vec<f64> = (0..m)
+            .map(|j| {
+                if j == 0 || j == m - 1 {
+                    return 0.0;
+                }
+                frame.delta(arc[j], piece.placement.transform_point2(arc[j]), h)
+            })
+            .collect();
+        for _ in 0..smoothing {
+            let prev = delta.clone();
+            for j in 1..m - 1 {
+                delta[j] = 0.25 * prev[j - 1] + 0.5 * prev[j] + 0.25 * prev[j + 1];
+            }
+        }
+        let moved: Vec<Point> = (0..m)
+            .map(|j| {
+                if j == 0 || j == m - 1 {
+                    return arc[j];
+                }
+                let t = arc[j + 1] - arc[j - 1];
+                // Outward normal of the counter-clockwise T1.
+                let n = Point::new(t.y, -t.x).normalize_or_zero();
+                arc[j] + n * delta[j]
+            })
+            .collect();
+        // Keep the points evenly spread, so that no stretch of arc runs out of them.
+        resample_open(&moved, m)
+    })
+}
+
+/// Runs the flow from a coupled pair at weight `lambda`; returns the result
+/// with Liu's E (same λ) or `None` if no step was ever accepted.
+pub fn flow(
+    layout: &Layout,
+    start: &Coupled,
+    s1: &Polygon,
+    s2_aligned: &Polygon,
+    lambda: f64,
+    match_points: usize,
+    options: &FlowOptions,
+) -> Option<Coupled> {
+    let diag = start.t1.bbox().diagonal();
+    let mut arcs = start.arcs.clone();
+    let mut a1 = best_alignment(&start.t1, s1, options.icp_steps).1;
+    let mut a2 = s2_aligned.clone();
+    let mut accepted = false;
+    let on = options.on_boundary * diag;
+    for _round in 0..options.rounds {
+        let Some(mut current) = phis(layout, &arcs, &a1, &a2) else { break };
+        let mut h = options.step * diag;
+        let mut moved = false;
+        for _ in 0..options.steps {
+            let (t1, t2) = (Layout::solid(&arcs), layout.hollow(&arcs));
+            let frame = Frame { a1: &a1, a2: &a2, lambda, phi: current, area: (t1.area(), t2.area()), on };
+            let j0 = lambda * current.0 + (1.0 - lambda) * current.1;
+            let mut taken = false;
+            for _try in 0..3 {
+                let trial = step_arcs(layout, &arcs, &frame, options.smoothing, h);
+                let found = phis(layout, &trial, &a1, &a2);
+                if let Some(f) = found
+                    && lambda * f.0 + (1.0 - lambda) * f.1 < j0
+                {
+                    (arcs, current, taken) = (trial, f, true);
+                    break;
+                }
+                h *= 0.5;
+            }
+            if !taken {
+                break;
+            }
+            moved = true;
+        }
+        if !moved {
+            break;
+        }
+        accepted = true;
+        let (t1, t2) = layout.couple(&arcs).ok()?;
+        a1 = best_alignment(&t1, &a1, options.icp_steps).1;
+        a2 = best_alignment(&t2, &a2, options.icp_steps).1;
+    }
+    if !accepted {
+        return None;
+    }
+    let (t1, t2) = layout.couple(&arcs).ok()?;
+    let n = match_points.max(16);
+    let measure = |t: &Polygon, a: &Polygon| Deformation {
+        phi: phi(t, a),
+        tar: dsw(&Tar::of(t, n), &Tar::of(a, n), &DswOptions::default()).cost,
+        insec: 0.0,
+    };
+    let (solid, hollow) = (measure(&t1, &a1), measure(&t2, &a2));
+    let energy = lambda * solid.f() + (1.0 - lambda) * hollow.f();
+    Some(Coupled { arcs, t1, t2, solid, hollow, energy, lambda, weights: start.weights, s2_aligned: a2 })
+}
