@@ -66,6 +66,21 @@ fn main() {
             c.coupled.solid.phi,
             c.coupled.hollow.phi
         );
+        // The documented automatic trade-off (`--lambda auto`).
+        let mut auto = opts.clone();
+        auto.auto_lambdas = dualtile_tiling::search::AUTO_LAMBDAS.to_vec();
+        let t = Instant::now();
+        let result = tile(&s1, &s2, 1, &auto).expect("tiling");
+        let c = &result[0];
+        println!(
+            "  auto lambda: {:.3} s, rule {}, lambda {}, E {:.4}, phi solid {:.3}, hollow {:.3}",
+            t.elapsed().as_secs_f64(),
+            c.scheme.rule.name(),
+            c.coupled.lambda,
+            c.coupled.energy,
+            c.coupled.solid.phi,
+            c.coupled.hollow.phi
+        );
         // The pipeline before the phi-alignment polish, timed in the same
         // conditions (this machine's load varies by 2-3x between runs).
         let mut before = opts.clone();

@@ -137,7 +137,14 @@ impl Frame<'_> {
 }
 
 /// One normal step of at most `h` mm.
-fn step_arcs(layout: &Layout, arcs: &[Vec<Point>; 4], frame: &Frame, smoothing: usize, h: f64) -> [Vec<Point>; 4] {
+fn step_arcs(
+    layout: &Layout,
+    arcs: &[Vec<Point>; 4],
+    frozen: &[Vec<bool>; 4],
+    frame: &Frame,
+    smoothing: usize,
+    h: f64,
+) -> [Vec<Point>; 4] {
     std::array::from_fn(|k| {
         let arc = &arcs[k];
         let m = arc.len();
@@ -147,7 +154,7 @@ fn step_arcs(layout: &Layout, arcs: &[Vec<Point>; 4], frame: &Frame, smoothing: 
         let piece = layout.pieces.iter().find(|p| p.arc == k).expect("every arc is one piece of the hollow");
         let mut delta: Vec<f64> = (0..m)
             .map(|j| {
-                if j == 0 || j == m - 1 {
+                if j == 0 || j == m - 1 || frozen[k][j] {
                     return 0.0;
                 }
                 frame.delta(arc[j], piece.placement.transform_point2(arc[j]), h)
@@ -175,6 +182,60 @@ fn step_arcs(layout: &Layout, arcs: &[Vec<Point>; 4], frame: &Frame, smoothing: 
     })
 }
 
+/// Retries of one step (freezing crossings or halving the step).
+const MAX_TRIES: usize = 12;
+/// Halvings of the step before a round gives up.
+const MAX_HALVINGS: usize = 3;
+
+/// Points either side of a self-intersection that are held still on retry.
+const FREEZE_WINDOW: usize = 3;
+
+/// Where a trial step made a tile touch itself: freezes the arc points of
+/// both touching edges (and their neighbours), so the retry moves the rest.
+/// `false` if the failure is of another kind (or already frozen there).
+fn freeze_crossing(layout: &Layout, trial: &[Vec<Point>; 4], frozen: &mut [Vec<bool>; 4]) -> bool {
+    let t1 = Layout::solid(trial);
+    // (arc, index along the arc) of every ring point, for T1 and for T2.
+    let mut solid_map = Vec::new();
+    for (k, arc) in trial.iter().enumerate() {
+        solid_map.extend((0..arc.len() - 1).map(|j| (k, j)));
+    }
+    let edges = if let Some(e) = t1.first_self_intersection() {
+        Some((e, solid_map))
+    } else {
+        let t2 = layout.hollow(trial);
+        t2.first_self_intersection().map(|e| {
+            let mut map = Vec::new();
+            for piece in &layout.pieces {
+                let m = trial[piece.arc].len();
+                map.extend((0..m - 1).map(|j| (piece.arc, if piece.reversed() { m - 1 - j } else { j })));
+            }
+            (e, map)
+        })
+    };
+    let Some(((e1, e2), map)) = edges else { return false };
+    let mut changed = false;
+    for e in [e1, e2] {
+        let (k, j) = map[e % map.len()];
+        let m = frozen[k].len();
+        for f in &mut frozen[k][j.saturating_sub(FREEZE_WINDOW)..=(j + 1 + FREEZE_WINDOW).min(m - 1)] {
+            changed |= !*f;
+            *f = true;
+        }
+    }
+    changed
+}
+
+/// A state of the flow after an accepted step: the arcs, the alignments of
+/// S1 and S2 they were measured against, and the φ of each tile.
+#[derive(Debug, Clone, Copy)]
+pub struct State<'a> {
+    pub arcs: &'a [Vec<Point>; 4],
+    pub s1_aligned: &'a Polygon,
+    pub s2_aligned: &'a Polygon,
+    pub phi: (f64, f64),
+}
+
 /// Runs the flow from a coupled pair at weight `lambda`; returns the result
 /// with Liu's E (same λ) or `None` if no step was ever accepted.
 pub fn flow(
@@ -186,12 +247,29 @@ pub fn flow(
     match_points: usize,
     options: &FlowOptions,
 ) -> Option<Coupled> {
+    flow_observed(layout, start, s1, s2_aligned, lambda, match_points, options, &mut |_| {})
+}
+
+/// [`flow`], showing `observe` every accepted step (to keep a state on
+/// the way by another measure than the flow's own).
+#[allow(clippy::too_many_arguments)]
+pub fn flow_observed(
+    layout: &Layout,
+    start: &Coupled,
+    s1: &Polygon,
+    s2_aligned: &Polygon,
+    lambda: f64,
+    match_points: usize,
+    options: &FlowOptions,
+    observe: &mut dyn FnMut(State),
+) -> Option<Coupled> {
     let diag = start.t1.bbox().diagonal();
     let mut arcs = start.arcs.clone();
     let mut a1 = best_alignment(&start.t1, s1, options.icp_steps).1;
     let mut a2 = s2_aligned.clone();
     let mut accepted = false;
     let on = options.on_boundary * diag;
+    let mut frozen: [Vec<bool>; 4] = std::array::from_fn(|k| vec![false; arcs[k].len()]);
     for _round in 0..options.rounds {
         let Some(mut current) = phis(layout, &arcs, &a1, &a2) else { break };
         let mut h = options.step * diag;
@@ -201,16 +279,24 @@ pub fn flow(
             let frame = Frame { a1: &a1, a2: &a2, lambda, phi: current, area: (t1.area(), t2.area()), on };
             let j0 = lambda * current.0 + (1.0 - lambda) * current.1;
             let mut taken = false;
-            for _try in 0..3 {
-                let trial = step_arcs(layout, &arcs, &frame, options.smoothing, h);
+            let mut halvings = 0;
+            for _try in 0..MAX_TRIES {
+                let trial = step_arcs(layout, &arcs, &frozen, &frame, options.smoothing, h);
                 let found = phis(layout, &trial, &a1, &a2);
                 if let Some(f) = found
                     && lambda * f.0 + (1.0 - lambda) * f.1 < j0
                 {
                     (arcs, current, taken) = (trial, f, true);
+                    observe(State { arcs: &arcs, s1_aligned: &a1, s2_aligned: &a2, phi: current });
                     break;
                 }
-                h *= 0.5;
+                if found.is_some() || !freeze_crossing(layout, &trial, &mut frozen) {
+                    halvings += 1;
+                    if halvings > MAX_HALVINGS {
+                        break;
+                    }
+                    h *= 0.5;
+                }
             }
             if !taken {
                 break;
@@ -228,7 +314,26 @@ pub fn flow(
     if !accepted {
         return None;
     }
+    measured(layout, arcs, &a1, &a2, lambda, match_points, start.weights, 0)
+}
+
+/// The coupled pair of finished arcs, φ and TAR measured against the given
+/// alignments after `icp_steps` of ICP each (which only ever lowers φ), and
+/// E at `lambda`. `None` if the arcs do not tile.
+#[allow(clippy::too_many_arguments)]
+pub fn measured(
+    layout: &Layout,
+    arcs: [Vec<Point>; 4],
+    s1_aligned: &Polygon,
+    s2_aligned: &Polygon,
+    lambda: f64,
+    match_points: usize,
+    weights: [f64; 4],
+    icp_steps: usize,
+) -> Option<Coupled> {
     let (t1, t2) = layout.couple(&arcs).ok()?;
+    let a1 = best_alignment(&t1, s1_aligned, icp_steps).1;
+    let a2 = best_alignment(&t2, s2_aligned, icp_steps).1;
     let n = match_points.max(16);
     let measure = |t: &Polygon, a: &Polygon| Deformation {
         phi: phi(t, a),
@@ -237,5 +342,5 @@ pub fn flow(
     };
     let (solid, hollow) = (measure(&t1, &a1), measure(&t2, &a2));
     let energy = lambda * solid.f() + (1.0 - lambda) * hollow.f();
-    Some(Coupled { arcs, t1, t2, solid, hollow, energy, lambda, weights: start.weights, s2_aligned: a2 })
+    Some(Coupled { arcs, t1, t2, solid, hollow, energy, lambda, weights, s2_aligned: a2 })
 }

@@ -282,8 +282,9 @@ pub(crate) fn nearest_on(ring: &Polygon, q: Point) -> Point {
 /// Eq. 3: (Area(T ∪ S) − Area(T ∩ S)) / Area(T ∪ S).
 pub fn phi(t: &Polygon, s: &Polygon) -> f64 {
     let (rt, rs) = (Region::from_polygon(t), Region::from_polygon(s));
-    let xor = rt.xor(&rs).area();
+    // One boolean instead of two: xor = |T| + |S| − 2|T∩S| on the same grid.
     let inter = rt.intersection(&rs).area();
+    let xor = (rt.area() + rs.area() - 2.0 * inter).max(0.0);
     let union = xor + inter;
     // An empty xor is exactly 0 (not −0, which JSON would print as -0.0).
     if union <= 0.0 {

@@ -6,7 +6,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::candidates::candidate_vertices;
-use crate::flow::{FlowOptions, flow};
+use crate::flow::{FlowOptions, State, flow, flow_observed, measured};
 use crate::morph::{Coupled, MorphOptions, morph, polish};
 use crate::rules::{Layout, Rule, nearest_parallelogram, pin_arcs, split_arcs};
 use crate::shape::Shape;
@@ -53,12 +53,13 @@ pub struct SearchOptions {
     /// The area flow run on the polished schemes at λ; a scheme keeps its
     /// result only where Liu's E falls ([`crate::flow`]).
     pub flow: FlowOptions,
-    /// Choose λ per pair instead of using `morph.lambda` (default false,
-    /// which is Liu's fixed λ): the polished schemes are flowed along
-    /// [`AUTO_LAMBDAS`], each flow starting where the previous ended, and the
-    /// (scheme, λ) with the lowest [`target_score`] wins; its `energy` is E
-    /// at that λ (recorded as `Coupled::lambda`).
-    pub auto_lambda: bool,
+    /// Choose λ per pair instead of using `morph.lambda` (default empty,
+    /// which is Liu's fixed λ; [`AUTO_LAMBDAS`] is what `--lambda auto`
+    /// uses): the polished schemes are flowed at each of these λ in turn,
+    /// each flow starting where the previous ended, and the state on the way
+    /// with the lowest [`target_score`] wins; its `energy` is E at the λ it
+    /// was reached with (recorded as `Coupled::lambda`).
+    pub auto_lambdas: Vec<f64>,
 }
 
 /// The fidelity targets the automatic λ aims at (φ of Eq. 3).
@@ -87,7 +88,7 @@ impl Default for SearchOptions {
             morph: MorphOptions::default(),
             polish: 4,
             flow: FlowOptions::default(),
-            auto_lambda: false,
+            auto_lambdas: Vec::new(),
         }
     }
 }
@@ -111,6 +112,9 @@ impl SearchOptions {
         let bad = |option, expected, got: String| Err(SearchError::BadOption { option, expected, got });
         if !(0.0..=1.0).contains(&self.morph.lambda) {
             return bad("lambda", "between 0 and 1", self.morph.lambda.to_string());
+        }
+        if let Some(l) = self.auto_lambdas.iter().find(|l| !(0.0..=1.0).contains(*l)) {
+            return bad("auto_lambdas", "between 0 and 1", l.to_string());
         }
         if self.rules.is_empty() {
             return bad("rules", "at least one rule", "none".into());
@@ -346,7 +350,7 @@ pub fn tile(s1: &Shape, s2: &Shape, top_k: usize, options: &SearchOptions) -> Re
         flow_at_lambda(c, s1, options);
     });
     done.sort_by(|a, b| a.coupled.energy.total_cmp(&b.coupled.energy));
-    if options.auto_lambda {
+    if !options.auto_lambdas.is_empty() {
         done[..polished].par_iter_mut().for_each(|c| trade(c, s1, options));
         // The traded schemes first, by score; the rest keep their order.
         done[..polished].sort_by(|a, b| {
@@ -385,27 +389,37 @@ fn flow_at_lambda(c: &mut Candidate, s1: &Shape, options: &SearchOptions) {
 }
 
 /// Walks λ down [`AUTO_LAMBDAS`], flowing from the previous λ's result,
-/// and keeps the state with the lowest [`target_score`].
+/// and keeps the state on the way with the lowest [`target_score`]: the
+/// flow trades area between the tiles almost all at once when λ crosses
+/// area(T1) / (area(T1) + area(T2)), so the best trade is usually a state
+/// in the middle of one flow, not its end.
 fn trade(c: &mut Candidate, s1: &Shape, options: &SearchOptions) {
-    let mut best = c.coupled.clone();
+    // (score, arcs, S1 and S2 as aligned, λ) of the best state seen.
+    type Kept = (f64, [Vec<Point>; 4], Polygon, Polygon, f64);
+    let score = |p: (f64, f64)| (p.0 / TARGET_PHI_SOLID).max(p.1 / TARGET_PHI_HOLLOW);
+    let mut kept: Option<Kept> = None;
     let mut current = c.coupled.clone();
-    for lambda in AUTO_LAMBDAS {
-        if let Some(f) = flow(
-            &c.scheme.layout,
-            &current,
-            &s1.outline,
-            &current.s2_aligned,
-            lambda,
-            options.morph.match_points,
-            &options.flow,
-        ) {
+    for &lambda in &options.auto_lambdas {
+        let mut observe = |s: State| {
+            let v = score(s.phi);
+            if kept.as_ref().is_none_or(|k| v < k.0) {
+                kept = Some((v, s.arcs.clone(), s.s1_aligned.clone(), s.s2_aligned.clone(), lambda));
+            }
+        };
+        let (layout, m) = (&c.scheme.layout, options.morph.match_points);
+        if let Some(f) =
+            flow_observed(layout, &current, &s1.outline, &current.s2_aligned, lambda, m, &options.flow, &mut observe)
+        {
             current = f;
         }
-        if target_score(&current) < target_score(&best) {
-            best = current.clone();
-        }
     }
-    c.coupled = best;
+    let Some((_, arcs, a1, a2, lambda)) = kept else { return };
+    let (layout, m) = (&c.scheme.layout, options.morph.match_points);
+    if let Some(found) = measured(layout, arcs, &a1, &a2, lambda, m, c.coupled.weights, options.flow.icp_steps)
+        && target_score(&found) < target_score(&c.coupled)
+    {
+        c.coupled = found;
+    }
 }
 
 /// A library shape ranked as S2 for a given S1.

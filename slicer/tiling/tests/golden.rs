@@ -68,3 +68,26 @@ fn swan_and_lily() {
 fn bird_and_fish() {
     run(PAIRS[2]);
 }
+
+#[test]
+fn the_automatic_lambda_trades_solid_fidelity_for_hollow() {
+    let shapes = library::builtin();
+    let find = |n: &str| shapes.iter().find(|s| s.name == n).unwrap_or_else(|| panic!("{n} is shipped")).clone();
+    let (s1, s2) = (find("swan"), find("lily"));
+    let fixed = tile(&s1, &s2, 1, &SearchOptions::default()).unwrap();
+    let mut options = SearchOptions::default();
+    options.auto_lambdas = dualtile_tiling::search::AUTO_LAMBDAS.to_vec();
+    let auto = tile(&s1, &s2, 1, &options).unwrap();
+    let (f, a) = (&fixed[0].coupled, &auto[0].coupled);
+    let (sf, sa) = (dualtile_tiling::search::target_score(f), dualtile_tiling::search::target_score(a));
+    assert!(sa < 0.85 * sf, "score {sf} -> {sa}");
+    // The hollow gains, the solid pays, within the slack the targets leave.
+    let (fs, fh, as_, ah) = (f.solid.phi, f.hollow.phi, a.solid.phi, a.hollow.phi);
+    assert!(ah < fh - 0.05 && as_ <= 0.2, "solid {fs} -> {as_}, hollow {fh} -> {ah}");
+    assert!(a.lambda < 0.5 && dualtile_tiling::search::AUTO_LAMBDAS.contains(&a.lambda));
+    let expected = a.lambda * a.solid.f() + (1.0 - a.lambda) * a.hollow.f();
+    assert!((a.energy - expected).abs() < 1e-12, "E is measured at the chosen λ");
+    let tiling = Tiling::from_candidate(&auto[0], "swan", "lily", a.lambda);
+    check_tiling(&tiling).unwrap();
+    assert_eq!(tiling.lambda, a.lambda);
+}

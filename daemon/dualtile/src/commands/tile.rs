@@ -47,9 +47,30 @@ pub struct TileArgs {
     /// Also write the 2nd..K-th best schemes, to OUT/top-<rank>/.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=50))]
     pub top: u32,
-    /// λ of Liu's energy: weight of the solid shape's fidelity, in [0, 1].
-    #[arg(long, default_value_t = 0.5)]
-    pub lambda: f64,
+    /// λ of Liu's energy: weight of the solid shape's fidelity, in [0, 1];
+    /// `auto` chooses it per pair for the best max(φ solid / 0.15, φ hollow / 0.30).
+    #[arg(long, default_value = "0.5")]
+    pub lambda: String,
+}
+
+/// `--lambda`: a fixed λ (Liu's E), or the automatic trade-off.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LambdaArg {
+    Fixed(f64),
+    Auto,
+}
+
+impl std::str::FromStr for LambdaArg {
+    type Err = Failure;
+    fn from_str(s: &str) -> Result<Self, Failure> {
+        if s == "auto" {
+            return Ok(Self::Auto);
+        }
+        match s.parse::<f64>() {
+            Ok(l) if (0.0..=1.0).contains(&l) => Ok(Self::Fixed(l)),
+            _ => Err(Failure::user(format!("--lambda must be between 0 and 1 or `auto`, got {s}"))),
+        }
+    }
 }
 
 #[derive(Debug, Args)]
@@ -72,14 +93,14 @@ fn shape(spec: &str) -> Result<Shape, Failure> {
     library::resolve(spec, &ShapeOptions::default()).map_err(Failure::user)
 }
 
-fn options(rule: RuleArg, lambda: f64) -> Result<SearchOptions, Failure> {
-    if !(0.0..=1.0).contains(&lambda) {
-        return Err(Failure::user(format!("--lambda must be between 0 and 1, got {lambda}")));
-    }
+fn options(rule: RuleArg, lambda: LambdaArg) -> SearchOptions {
     let mut options = SearchOptions::default();
     options.rules = rule.rules();
-    options.morph.lambda = lambda;
-    Ok(options)
+    match lambda {
+        LambdaArg::Fixed(l) => options.morph.lambda = l,
+        LambdaArg::Auto => options.auto_lambdas = dualtile_tiling::search::AUTO_LAMBDAS.to_vec(),
+    }
+    options
 }
 
 fn write(tiling: &Tiling, dir: &Path) -> Result<(), Failure> {
@@ -88,17 +109,19 @@ fn write(tiling: &Tiling, dir: &Path) -> Result<(), Failure> {
 
 pub fn run_tile(args: &TileArgs) -> Result<(), Failure> {
     let (s1, s2) = (shape(&args.primary)?, shape(&args.secondary)?);
-    let options = options(args.rule, args.lambda)?;
+    let options = options(args.rule, args.lambda.parse()?);
     let found = tile(&s1, &s2, args.top as usize, &options).map_err(Failure::user)?;
     for (rank, candidate) in found.iter().enumerate() {
-        let tiling = Tiling::from_candidate(candidate, &s1.name, &s2.name, args.lambda);
+        // With `--lambda auto` each scheme carries the λ it was chosen at.
+        let tiling = Tiling::from_candidate(candidate, &s1.name, &s2.name, candidate.coupled.lambda);
         let dir = if rank == 0 { args.out.clone() } else { args.out.join(format!("top-{}", rank + 1)) };
         write(&tiling, &dir)?;
         println!(
-            "{}/{}: rule {}, E {:.4}, fidelity solid {:.3} hollow {:.3} -> {}",
+            "{}/{}: rule {}, lambda {}, E {:.4}, fidelity solid {:.3} hollow {:.3} -> {}",
             s1.name,
             s2.name,
             tiling.rule.name(),
+            tiling.lambda,
             tiling.energy,
             tiling.fidelity.solid,
             tiling.fidelity.hollow,
@@ -138,7 +161,7 @@ pub fn run_suggest(args: &SuggestArgs) -> Result<(), Failure> {
         let place = args.library.as_ref().map_or_else(|| "the shipped library".to_owned(), |d| d.display().to_string());
         return Err(Failure::user(format!("{place}: no shapes to suggest from")));
     }
-    let options = options(RuleArg::Auto, 0.5)?;
+    let options = options(RuleArg::Auto, LambdaArg::Fixed(0.5));
     let ranked = suggest(&s1, &shapes, args.top as usize, &options).map_err(Failure::user)?;
     let rejected = shapes
         .iter()

@@ -1,0 +1,53 @@
+//! Probe: `auto_lambda` on the shipped pairs with flow knobs from the environment.
+use dualtile_tiling::{SearchOptions, library, tile};
+use std::time::Instant;
+
+fn main() {
+    let shapes = library::builtin();
+    let find = |n: &str| shapes.iter().find(|s| s.name == n).cloned().unwrap();
+    let mut o = SearchOptions::default();
+    o.auto_lambdas = std::env::var("LAMBDAS").map_or(dualtile_tiling::search::AUTO_LAMBDAS.to_vec(), |v| {
+        v.split(',').filter(|x| !x.is_empty()).map(|x| x.parse().unwrap()).collect()
+    });
+    let env = |k: &str| std::env::var(k).ok();
+    if let Some(v) = env("ROUNDS") {
+        o.flow.rounds = v.parse().unwrap();
+    }
+    if let Some(v) = env("STEPS") {
+        o.flow.steps = v.parse().unwrap();
+    }
+    if let Some(v) = env("STEP") {
+        o.flow.step = v.parse().unwrap();
+    }
+    if let Some(v) = env("SMOOTH") {
+        o.flow.smoothing = v.parse().unwrap();
+    }
+    if let Some(v) = env("ON") {
+        o.flow.on_boundary = v.parse().unwrap();
+    }
+    if let Some(v) = env("CAND") {
+        o.candidates = v.parse().unwrap();
+    }
+    if let Some(v) = env("POLISH") {
+        o.polish = v.parse().unwrap();
+    }
+    if let Some(v) = env("SHORT") {
+        o.shortlist_per_rule = v.parse().unwrap();
+    }
+    let pairs: Vec<(String, String)> =
+        std::env::args().skip(1).collect::<Vec<_>>().chunks(2).map(|c| (c[0].clone(), c[1].clone())).collect();
+    for (a, b) in pairs {
+        let t = Instant::now();
+        let r = tile(&find(&a), &find(&b), 1, &o).unwrap();
+        let c = &r[0].coupled;
+        println!(
+            "{a}/{b}: {:.3} s {} lambda {} phi {:.3}/{:.3} E {:.4}",
+            t.elapsed().as_secs_f64(),
+            r[0].scheme.rule.name(),
+            c.lambda,
+            c.solid.phi,
+            c.hollow.phi,
+            c.energy
+        );
+    }
+}
