@@ -67,8 +67,7 @@ fn main() {
             c.coupled.hollow.phi
         );
         // The documented automatic trade-off (`--lambda auto`).
-        let mut auto = opts.clone();
-        auto.auto_lambdas = dualtile_tiling::search::AUTO_LAMBDAS.to_vec();
+        let auto = SearchOptions::auto_trade();
         let t = Instant::now();
         let result = tile(&s1, &s2, 1, &auto).expect("tiling");
         let c = &result[0];

@@ -1,14 +1,14 @@
-//! Probe: `auto_lambda` on the shipped pairs with flow knobs from the environment.
+//! Times and measures shipped pairs under `SearchOptions` knobs from the
+//! environment (AUTO=1 for `auto_trade`, LAMBDAS, EXTRA, CAND, POLISH, SHORT,
+//! ROUNDS, STEPS, STEP, SMOOTH, ON), e.g.
+//! `AUTO=1 cargo run --release -p dualtile-tiling --example tradeprobe -- swan lily camel dog`.
 use dualtile_tiling::{SearchOptions, library, tile};
 use std::time::Instant;
 
 fn main() {
     let shapes = library::builtin();
     let find = |n: &str| shapes.iter().find(|s| s.name == n).cloned().unwrap();
-    let mut o = SearchOptions::default();
-    o.auto_lambdas = std::env::var("LAMBDAS").map_or(dualtile_tiling::search::AUTO_LAMBDAS.to_vec(), |v| {
-        v.split(',').filter(|x| !x.is_empty()).map(|x| x.parse().unwrap()).collect()
-    });
+    let mut o = if std::env::var("AUTO").is_ok() { SearchOptions::auto_trade() } else { SearchOptions::default() };
     let env = |k: &str| std::env::var(k).ok();
     if let Some(v) = env("ROUNDS") {
         o.flow.rounds = v.parse().unwrap();
@@ -24,6 +24,12 @@ fn main() {
     }
     if let Some(v) = env("ON") {
         o.flow.on_boundary = v.parse().unwrap();
+    }
+    if let Some(v) = env("LAMBDAS") {
+        o.auto_lambdas = v.split(',').filter(|x| !x.is_empty()).map(|x| x.parse().unwrap()).collect();
+    }
+    if let Some(v) = env("EXTRA") {
+        o.extra_candidates = v.split(',').filter(|x| !x.is_empty()).map(|x| x.parse().unwrap()).collect();
     }
     if let Some(v) = env("CAND") {
         o.candidates = v.parse().unwrap();

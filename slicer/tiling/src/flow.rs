@@ -17,7 +17,7 @@
 //! fit and alignment, on areas instead of point distances).
 use dualtile_geom::{Point, Polygon};
 
-use crate::morph::{Coupled, Deformation, best_alignment, nearest_on, phi};
+use crate::morph::{Coupled, Deformation, best_alignment, phi};
 use crate::rules::Layout;
 use crate::tar::{DswOptions, Tar, dsw};
 
@@ -49,9 +49,24 @@ impl Default for FlowOptions {
 }
 
 /// Signed distance from `p` to `ring`'s boundary: positive inside.
+/// One pass over the edges for both the distance and the crossing parity;
+/// the parity need not be exact on the boundary, where the flow treats
+/// anything within `FlowOptions::on_boundary` as on it anyway.
 fn signed_distance(ring: &Polygon, p: Point) -> f64 {
-    let d = nearest_on(ring, p).distance(p);
-    if ring.contains(p) { d } else { -d }
+    let pts = ring.points();
+    let mut best = f64::INFINITY;
+    let mut inside = false;
+    for (i, &a) in pts.iter().enumerate() {
+        let b = pts[(i + 1) % pts.len()];
+        let d = b - a;
+        let len2 = d.length_squared();
+        let t = if len2 > 0.0 { ((p - a).dot(d) / len2).clamp(0.0, 1.0) } else { 0.0 };
+        best = best.min((a + d * t).distance_squared(p));
+        if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) / (b.y - a.y) * d.x {
+            inside = !inside;
+        }
+    }
+    if inside { best.sqrt() } else { -best.sqrt() }
 }
 
 /// `count` points evenly spaced by arc length along an open polyline, ends kept.

@@ -60,13 +60,29 @@ pub struct SearchOptions {
     /// with the lowest [`target_score`] wins; its `energy` is E at the λ it
     /// was reached with (recorded as `Coupled::lambda`).
     pub auto_lambdas: Vec<f64>,
+    /// Also enumerate the candidates of these counts (default none): each
+    /// count spreads its uniform samples differently, so the union holds
+    /// schemes neither has alone.
+    pub extra_candidates: Vec<usize>,
+}
+
+impl SearchOptions {
+    /// The automatic trade-off (`dualtile tile --lambda auto`): λ chosen per
+    /// pair from [`AUTO_LAMBDAS`], over a wider search (candidates of 20
+    /// and 24, the best 8 schemes polished and traded) than Liu's fixed-λ
+    /// default, which it leaves unchanged. Measured in the README.
+    pub fn auto_trade() -> Self {
+        Self { auto_lambdas: AUTO_LAMBDAS.to_vec(), extra_candidates: vec![24], polish: 8, ..Self::default() }
+    }
 }
 
 /// The fidelity targets the automatic λ aims at (φ of Eq. 3).
 pub const TARGET_PHI_SOLID: f64 = 0.15;
 pub const TARGET_PHI_HOLLOW: f64 = 0.30;
-/// λ values the automatic choice walks through, from Liu's default down.
-pub const AUTO_LAMBDAS: [f64; 6] = [0.5, 0.4, 0.35, 0.3, 0.25, 0.2];
+/// λ values the automatic choice walks through (measured against
+/// 0.5, 0.4, 0.35, 0.3, 0.25, 0.2 and 0.35, 0.2: as good or better, in
+/// half the time of the six).
+pub const AUTO_LAMBDAS: [f64; 3] = [0.4, 0.3, 0.2];
 
 /// max(φ1 / 0.15, φ2 / 0.30): at most 1 when both targets are met.
 pub fn target_score(c: &Coupled) -> f64 {
@@ -89,6 +105,7 @@ impl Default for SearchOptions {
             polish: 4,
             flow: FlowOptions::default(),
             auto_lambdas: Vec::new(),
+            extra_candidates: Vec::new(),
         }
     }
 }
@@ -176,9 +193,22 @@ pub struct Scheme {
 /// Every valid scheme for S1, in enumeration order (candidate quadruples in
 /// lexicographic order, rules in the order given).
 pub fn schemes(s1: &Shape, options: &SearchOptions) -> Vec<Scheme> {
+    let mut all = schemes_with(s1, options, options.candidates);
+    // Another count places the uniform samples elsewhere: a wider set, not a finer one.
+    for &count in &options.extra_candidates {
+        for s in schemes_with(s1, options, count) {
+            if !all.iter().any(|t| t.rule == s.rule && t.layout.vertices == s.layout.vertices) {
+                all.push(s);
+            }
+        }
+    }
+    all
+}
+
+fn schemes_with(s1: &Shape, options: &SearchOptions, candidates: usize) -> Vec<Scheme> {
     let outline = &s1.outline;
     let n = outline.len();
-    let cand = candidate_vertices(outline, options.candidates);
+    let cand = candidate_vertices(outline, candidates);
     let min_gap = ((n as f64 * options.min_arc_share).ceil() as usize).max(2);
     let diag = outline.bbox().diagonal();
     let mut quads = Vec::new();

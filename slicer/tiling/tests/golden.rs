@@ -75,9 +75,7 @@ fn the_automatic_lambda_trades_solid_fidelity_for_hollow() {
     let find = |n: &str| shapes.iter().find(|s| s.name == n).unwrap_or_else(|| panic!("{n} is shipped")).clone();
     let (s1, s2) = (find("swan"), find("lily"));
     let fixed = tile(&s1, &s2, 1, &SearchOptions::default()).unwrap();
-    let mut options = SearchOptions::default();
-    options.auto_lambdas = dualtile_tiling::search::AUTO_LAMBDAS.to_vec();
-    let auto = tile(&s1, &s2, 1, &options).unwrap();
+    let auto = tile(&s1, &s2, 1, &SearchOptions::auto_trade()).unwrap();
     let (f, a) = (&fixed[0].coupled, &auto[0].coupled);
     let (sf, sa) = (dualtile_tiling::search::target_score(f), dualtile_tiling::search::target_score(a));
     assert!(sa < 0.85 * sf, "score {sf} -> {sa}");

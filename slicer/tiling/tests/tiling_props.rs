@@ -18,6 +18,8 @@ fn fast_options(rule: Rule) -> SearchOptions {
     // The nearest-shape coupling is off by default; its tiles must be valid too.
     m.nearest_rounds = 1;
     o.morph = m;
+    // The automatic λ deforms the tiles most: its trades must tile too.
+    o.auto_lambdas = vec![0.3];
     o
 }
 

@@ -94,11 +94,13 @@ fn shape(spec: &str) -> Result<Shape, Failure> {
 }
 
 fn options(rule: RuleArg, lambda: LambdaArg) -> SearchOptions {
-    let mut options = SearchOptions::default();
+    let mut options = match lambda {
+        LambdaArg::Fixed(_) => SearchOptions::default(),
+        LambdaArg::Auto => SearchOptions::auto_trade(),
+    };
     options.rules = rule.rules();
-    match lambda {
-        LambdaArg::Fixed(l) => options.morph.lambda = l,
-        LambdaArg::Auto => options.auto_lambdas = dualtile_tiling::search::AUTO_LAMBDAS.to_vec(),
+    if let LambdaArg::Fixed(l) = lambda {
+        options.morph.lambda = l;
     }
     options
 }
