@@ -68,11 +68,12 @@ pub struct SearchOptions {
 
 impl SearchOptions {
     /// The automatic trade-off (`dualtile tile --lambda auto`): λ chosen per
-    /// pair from [`AUTO_LAMBDAS`], over a wider search (candidates of 20
-    /// and 24, the best 8 schemes polished and traded) than Liu's fixed-λ
-    /// default, which it leaves unchanged. Measured in the README.
+    /// pair from [`AUTO_LAMBDAS`], the best 8 schemes (not 4) polished and
+    /// traded; Liu's fixed-λ default is left unchanged. Adding
+    /// `extra_candidates = [24]` measured better on bird/fish only (hollow
+    /// 0.243 -> 0.232, swan/lily 0.295 -> 0.296) for 1.5x the time.
     pub fn auto_trade() -> Self {
-        Self { auto_lambdas: AUTO_LAMBDAS.to_vec(), extra_candidates: vec![24], polish: 8, ..Self::default() }
+        Self { auto_lambdas: AUTO_LAMBDAS.to_vec(), polish: 8, ..Self::default() }
     }
 }
 
@@ -377,6 +378,7 @@ pub fn tile(s1: &Shape, s2: &Shape, top_k: usize, options: &SearchOptions) -> Re
     let polished = if options.polish == 0 { 0 } else { options.polish.max(top_k).min(done.len()) };
     done[..polished].par_iter_mut().for_each(|c| {
         polish(&mut c.coupled, &options.morph);
+        // Also before a trade: skipping it left swan/lily 0.313 and camel/dog 0.326 (not 0.295, 0.317).
         flow_at_lambda(c, s1, options);
     });
     done.sort_by(|a, b| a.coupled.energy.total_cmp(&b.coupled.energy));
