@@ -60,7 +60,7 @@ fn bad_input_exits_2_with_one_line_naming_the_file() {
     std::fs::write(&convex, format!("{{\"points\": [{}]}}", pts.join(","))).unwrap();
     let o_dir = out.path().join("o");
     let o_dir = o_dir.to_str().unwrap();
-    let cases: [(&[&str], &str); 4] = [
+    let cases: [(&[&str], &str); 5] = [
         (
             &["tile", "--primary", convex.to_str().unwrap(), "--secondary", "dog", "--out", o_dir],
             "ellipse.json: shape is convex",
@@ -72,6 +72,10 @@ fn bad_input_exits_2_with_one_line_naming_the_file() {
         (
             &["tile", "--primary", "camel", "--secondary", "dog", "--out", o_dir, "--lambda", "2"],
             "--lambda must be between 0 and 1",
+        ),
+        (
+            &["tile", "--primary", "camel", "--secondary", "dog", "--out", o_dir, "--lambda", "often"],
+            "--lambda must be between 0 and 1 or `auto`, got often",
         ),
         (&["suggest", "--primary", "camel", "--library", o_dir, "--out", o_dir], "cannot read"),
     ];

@@ -8,9 +8,9 @@ use dualtile_tiling::{SearchOptions, Tiling, library, tile};
 /// (solid, hollow, rule, highest phi solid, highest phi hollow): the README's
 /// numbers plus a small margin.
 const PAIRS: [(&str, &str, &str, f64, f64); 3] = [
-    ("camel", "dog", "flip1", 0.06, 0.43),
-    ("swan", "lily", "flip1", 0.06, 0.42),
-    ("bird", "fish", "translation", 0.07, 0.30),
+    ("camel", "dog", "flip1", 0.04, 0.42),
+    ("swan", "lily", "flip1", 0.04, 0.41),
+    ("bird", "fish", "translation", 0.04, 0.29),
 ];
 
 fn run(pair: (&str, &str, &str, f64, f64)) {
