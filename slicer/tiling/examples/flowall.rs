@@ -26,7 +26,8 @@ fn main() {
             for (is_mirrored, secondary) in [(false, &s2), (true, &mirrored)] {
                 if let Some(mut c) = morph(&scheme.layout, &scheme.arcs, &s1, secondary, &options.morph) {
                     polish(&mut c, &options.morph);
-                    let r = flow(&scheme.layout, &c, &s1.outline, &c.s2_aligned, lambda, 64, &f);
+                    let mut layout = scheme.layout.clone();
+                    let r = flow(&mut layout, &c, &s1.outline, &c.s2_aligned, lambda, 64, &f);
                     let (p1, p2) = r.as_ref().map_or((c.solid.phi, c.hollow.phi), |r| (r.solid.phi, r.hollow.phi));
                     let what = format!(
                         "{} {:?} m {is_mirrored} area ratio {:.2}",

@@ -25,6 +25,9 @@ fn main() {
     if let Some(v) = env("ON") {
         o.flow.on_boundary = v.parse().unwrap();
     }
+    if let Some(v) = env("SLIDE") {
+        o.flow.slide = v.parse().unwrap();
+    }
     if let Some(v) = env("LAMBDAS") {
         o.auto_lambdas = v.split(',').filter(|x| !x.is_empty()).map(|x| x.parse().unwrap()).collect();
     }

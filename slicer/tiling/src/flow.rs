@@ -40,11 +40,16 @@ pub struct FlowOptions {
     pub smoothing: usize,
     /// ICP steps of each re-alignment (default 4).
     pub icp_steps: usize,
+    /// After each round, try sliding each tiling vertex by this share of
+    /// the diagonal (default 0: off; `SearchOptions::auto_trade` uses
+    /// 0.005). Moving ends linearly along whole arcs instead of over a
+    /// short window made the copies overlap or sheared the arcs: no gain.
+    pub slide: f64,
 }
 
 impl Default for FlowOptions {
     fn default() -> Self {
-        Self { rounds: 6, steps: 6, step: 0.01, on_boundary: 0.002, smoothing: 1, icp_steps: 4 }
+        Self { rounds: 6, steps: 6, step: 0.01, on_boundary: 0.002, smoothing: 1, icp_steps: 4, slide: 0.0 }
     }
 }
 
@@ -249,12 +254,13 @@ pub struct State<'a> {
     pub s1_aligned: &'a Polygon,
     pub s2_aligned: &'a Polygon,
     pub phi: (f64, f64),
+    pub layout: &'a Layout,
 }
 
 /// Runs the flow from a coupled pair at weight `lambda`; returns the result
 /// with Liu's E (same λ) or `None` if no step was ever accepted.
 pub fn flow(
-    layout: &Layout,
+    layout: &mut Layout,
     start: &Coupled,
     s1: &Polygon,
     s2_aligned: &Polygon,
@@ -269,7 +275,7 @@ pub fn flow(
 /// the way by another measure than the flow's own).
 #[allow(clippy::too_many_arguments)]
 pub fn flow_observed(
-    layout: &Layout,
+    layout: &mut Layout,
     start: &Coupled,
     s1: &Polygon,
     s2_aligned: &Polygon,
@@ -302,7 +308,7 @@ pub fn flow_observed(
                     && lambda * f.0 + (1.0 - lambda) * f.1 < j0
                 {
                     (arcs, current, taken) = (trial, f, true);
-                    observe(State { arcs: &arcs, s1_aligned: &a1, s2_aligned: &a2, phi: current });
+                    observe(State { arcs: &arcs, s1_aligned: &a1, s2_aligned: &a2, phi: current, layout });
                     break;
                 }
                 if found.is_some() || !freeze_crossing(layout, &trial, &mut frozen) {
@@ -318,6 +324,10 @@ pub fn flow_observed(
             }
             moved = true;
         }
+        if options.slide > 0.0 && layout.rule != crate::rules::Rule::Rotation {
+            moved |= slide_vertices(layout, &mut arcs, &a1, &a2, lambda, options.slide * diag, &mut current);
+            observe(State { arcs: &arcs, s1_aligned: &a1, s2_aligned: &a2, phi: current, layout });
+        }
         if !moved {
             break;
         }
@@ -330,6 +340,55 @@ pub fn flow_observed(
         return None;
     }
     measured(layout, arcs, &a1, &a2, lambda, match_points, start.weights, 0)
+}
+
+/// Samples at each end of an arc that bend to follow a sliding vertex.
+const SLIDE_WINDOW: usize = 12;
+
+/// Tries moving each tiling vertex by `d` mm along ±x and ±y, the arcs
+/// bent over [`SLIDE_WINDOW`] samples at that end to follow and the
+/// layout rebuilt, and keeps every move that lowers λ·φ1 + (1 − λ)·φ2.
+/// Rotation needs a parallelogram and is not offered here.
+fn slide_vertices(
+    layout: &mut Layout,
+    arcs: &mut [Vec<Point>; 4],
+    a1: &Polygon,
+    a2: &Polygon,
+    lambda: f64,
+    d: f64,
+    current: &mut (f64, f64),
+) -> bool {
+    let mut moved = false;
+    for k in 0..4 {
+        for dir in [Point::new(d, 0.0), Point::new(-d, 0.0), Point::new(0.0, d), Point::new(0.0, -d)] {
+            let mut v = layout.vertices;
+            v[k] += dir;
+            let Some(trial_layout) = Layout::new(layout.rule, v) else { continue };
+            let mut trial = arcs.clone();
+            // Arc k starts at vertex k, arc k − 1 ends there.
+            let (start, end) = (&mut trial[k], k);
+            let w = SLIDE_WINDOW.min(start.len() / 2).max(1) as f64;
+            for (j, p) in start.iter_mut().enumerate() {
+                *p += dir * (1.0 - j as f64 / w).max(0.0);
+            }
+            let before = &mut trial[(end + 3) % 4];
+            let m = before.len();
+            let w = SLIDE_WINDOW.min(m / 2).max(1) as f64;
+            for (j, p) in before.iter_mut().enumerate() {
+                *p += dir * (1.0 - (m - 1 - j) as f64 / w).max(0.0);
+            }
+            trial[k][0] = v[k];
+            let last = trial[(k + 3) % 4].len() - 1;
+            trial[(k + 3) % 4][last] = v[k];
+            if let Some(f) = phis(&trial_layout, &trial, a1, a2)
+                && lambda * f.0 + (1.0 - lambda) * f.1 < lambda * current.0 + (1.0 - lambda) * current.1
+            {
+                (*layout, *arcs, *current, moved) = (trial_layout, trial, f, true);
+                break;
+            }
+        }
+    }
+    moved
 }
 
 /// The coupled pair of finished arcs, φ and TAR measured against the given

@@ -71,11 +71,19 @@ impl SearchOptions {
     /// pair from [`AUTO_LAMBDAS`], the best 8 schemes (not 4) polished and
     /// traded; Liu's fixed-λ default is left unchanged. Adding
     /// `extra_candidates = [24]` measured better on bird/fish only (hollow
-    /// 0.243 -> 0.232, swan/lily 0.295 -> 0.296) for 1.5x the time.
+    /// 0.243 -> 0.232, swan/lily 0.295 -> 0.296) for 1.5x the time. The
+    /// tiling vertices slide by [`AUTO_SLIDE`] between flow rounds.
     pub fn auto_trade() -> Self {
-        Self { auto_lambdas: AUTO_LAMBDAS.to_vec(), polish: 8, ..Self::default() }
+        let mut options = Self { auto_lambdas: AUTO_LAMBDAS.to_vec(), polish: 8, ..Self::default() };
+        options.flow.slide = AUTO_SLIDE;
+        options
     }
 }
+
+/// Vertex slide of the automatic trade-off (share of the diagonal): 0.5%
+/// measured camel/dog 0.158/0.317 -> 0.157/0.311, bird/fish 0.127/0.243 ->
+/// 0.128/0.240, swan/lily unchanged; 1% changed nothing, 0.25% about the same.
+pub const AUTO_SLIDE: f64 = 0.005;
 
 /// The fidelity targets the automatic λ aims at (φ of Eq. 3).
 pub const TARGET_PHI_SOLID: f64 = 0.15;
@@ -404,8 +412,9 @@ fn flow_at_lambda(c: &mut Candidate, s1: &Shape, options: &SearchOptions) {
         return;
     }
     let lambda = c.coupled.lambda;
+    let mut layout = c.scheme.layout.clone();
     let found = flow(
-        &c.scheme.layout,
+        &mut layout,
         &c.coupled,
         &s1.outline,
         &c.coupled.s2_aligned,
@@ -417,6 +426,7 @@ fn flow_at_lambda(c: &mut Candidate, s1: &Shape, options: &SearchOptions) {
         && f.energy < c.coupled.energy
     {
         c.coupled = f;
+        c.scheme.layout = layout;
     }
 }
 
@@ -426,31 +436,32 @@ fn flow_at_lambda(c: &mut Candidate, s1: &Shape, options: &SearchOptions) {
 /// area(T1) / (area(T1) + area(T2)), so the best trade is usually a state
 /// in the middle of one flow, not its end.
 fn trade(c: &mut Candidate, s1: &Shape, options: &SearchOptions) {
-    // (score, arcs, S1 and S2 as aligned, λ) of the best state seen.
-    type Kept = (f64, [Vec<Point>; 4], Polygon, Polygon, f64);
+    // (score, arcs, S1 and S2 as aligned, λ, layout) of the best state seen.
+    type Kept = (f64, [Vec<Point>; 4], Polygon, Polygon, f64, Layout);
     let score = |p: (f64, f64)| (p.0 / TARGET_PHI_SOLID).max(p.1 / TARGET_PHI_HOLLOW);
     let mut kept: Option<Kept> = None;
     let mut current = c.coupled.clone();
+    let mut layout = c.scheme.layout.clone();
+    let m = options.morph.match_points;
     for &lambda in &options.auto_lambdas {
         let mut observe = |s: State| {
             let v = score(s.phi);
             if kept.as_ref().is_none_or(|k| v < k.0) {
-                kept = Some((v, s.arcs.clone(), s.s1_aligned.clone(), s.s2_aligned.clone(), lambda));
+                kept = Some((v, s.arcs.clone(), s.s1_aligned.clone(), s.s2_aligned.clone(), lambda, s.layout.clone()));
             }
         };
-        let (layout, m) = (&c.scheme.layout, options.morph.match_points);
-        if let Some(f) =
-            flow_observed(layout, &current, &s1.outline, &current.s2_aligned, lambda, m, &options.flow, &mut observe)
+        let s2 = current.s2_aligned.clone();
+        if let Some(f) = flow_observed(&mut layout, &current, &s1.outline, &s2, lambda, m, &options.flow, &mut observe)
         {
             current = f;
         }
     }
-    let Some((_, arcs, a1, a2, lambda)) = kept else { return };
-    let (layout, m) = (&c.scheme.layout, options.morph.match_points);
-    if let Some(found) = measured(layout, arcs, &a1, &a2, lambda, m, c.coupled.weights, options.flow.icp_steps)
+    let Some((_, arcs, a1, a2, lambda, layout)) = kept else { return };
+    if let Some(found) = measured(&layout, arcs, &a1, &a2, lambda, m, c.coupled.weights, options.flow.icp_steps)
         && target_score(&found) < target_score(&c.coupled)
     {
         c.coupled = found;
+        c.scheme.layout = layout;
     }
 }
 

@@ -20,6 +20,8 @@ fn fast_options(rule: Rule) -> SearchOptions {
     o.morph = m;
     // The automatic λ deforms the tiles most: its trades must tile too.
     o.auto_lambdas = vec![0.3];
+    // Sliding vertices rebuild the layout: the lattice must still tile.
+    o.flow.slide = 0.005;
     o
 }
 
