@@ -41,8 +41,8 @@ pub struct FlowOptions {
     /// ICP steps of each re-alignment (default 4).
     pub icp_steps: usize,
     /// After each round, try sliding each tiling vertex by this share of
-    /// the diagonal (default 0: off; `SearchOptions::auto_trade` uses
-    /// 0.005). Moving ends linearly along whole arcs instead of over a
+    /// the diagonal (default 0: off; measured in
+    /// `search::SLIDE_MEASURED`). Moving ends linearly along whole arcs instead of over a
     /// short window made the copies overlap or sheared the arcs: no gain.
     pub slide: f64,
 }

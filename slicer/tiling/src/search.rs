@@ -71,19 +71,19 @@ impl SearchOptions {
     /// pair from [`AUTO_LAMBDAS`], the best 8 schemes (not 4) polished and
     /// traded; Liu's fixed-λ default is left unchanged. Adding
     /// `extra_candidates = [24]` measured better on bird/fish only (hollow
-    /// 0.243 -> 0.232, swan/lily 0.295 -> 0.296) for 1.5x the time. The
-    /// tiling vertices slide by [`AUTO_SLIDE`] between flow rounds.
+    /// 0.243 -> 0.232, swan/lily 0.295 -> 0.296) for 1.5x the time; so
+    /// did `flow.slide = `[`SLIDE_MEASURED`] (below), off for its time.
     pub fn auto_trade() -> Self {
-        let mut options = Self { auto_lambdas: AUTO_LAMBDAS.to_vec(), polish: 8, ..Self::default() };
-        options.flow.slide = AUTO_SLIDE;
-        options
+        Self { auto_lambdas: AUTO_LAMBDAS.to_vec(), polish: 8, ..Self::default() }
     }
 }
 
-/// Vertex slide of the automatic trade-off (share of the diagonal): 0.5%
-/// measured camel/dog 0.158/0.317 -> 0.157/0.311, bird/fish 0.127/0.243 ->
-/// 0.128/0.240, swan/lily unchanged; 1% changed nothing, 0.25% about the same.
-pub const AUTO_SLIDE: f64 = 0.005;
+/// The vertex slide measured with the automatic trade-off (share of the
+/// diagonal): camel/dog 0.158/0.317 -> 0.157/0.311, bird/fish 0.127/0.243 ->
+/// 0.128/0.240, camel/cat 0.146/0.261 -> 0.106/0.287, swan/lily unchanged
+/// (1% changed nothing, 0.25% about the same), for about 1.4x the time of
+/// an auto run, which is already near the 1 s budget: not used by default.
+pub const SLIDE_MEASURED: f64 = 0.005;
 
 /// The fidelity targets the automatic λ aims at (φ of Eq. 3).
 pub const TARGET_PHI_SOLID: f64 = 0.15;
