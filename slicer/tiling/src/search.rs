@@ -6,6 +6,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::candidates::candidate_vertices;
+use crate::flow::{FlowOptions, State, flow, flow_observed, measured};
 use crate::morph::{Coupled, MorphOptions, morph, polish};
 use crate::rules::{Layout, Rule, nearest_parallelogram, pin_arcs, split_arcs};
 use crate::shape::Shape;
@@ -49,6 +50,52 @@ pub struct SearchOptions {
     /// ([`polish`]) and are ranked again (default 4). In `suggest`, 0 also
     /// leaves the refined shapes unpolished.
     pub polish: usize,
+    /// The area flow run on the polished schemes at λ; a scheme keeps its
+    /// result only where Liu's E falls ([`crate::flow`]).
+    pub flow: FlowOptions,
+    /// Choose λ per pair instead of using `morph.lambda` (default empty,
+    /// which is Liu's fixed λ; [`AUTO_LAMBDAS`] is what `--lambda auto`
+    /// uses): the polished schemes are flowed at each of these λ in turn,
+    /// each flow starting where the previous ended, and the state on the way
+    /// with the lowest [`target_score`] wins; its `energy` is E at the λ it
+    /// was reached with (recorded as `Coupled::lambda`).
+    pub auto_lambdas: Vec<f64>,
+    /// Also enumerate the candidates of these counts (default none): each
+    /// count spreads its uniform samples differently, so the union holds
+    /// schemes neither has alone.
+    pub extra_candidates: Vec<usize>,
+}
+
+impl SearchOptions {
+    /// The automatic trade-off (`dualtile tile --lambda auto`): λ chosen per
+    /// pair from [`AUTO_LAMBDAS`], the best 8 schemes (not 4) polished and
+    /// traded; Liu's fixed-λ default is left unchanged. Adding
+    /// `extra_candidates = [24]` measured better on bird/fish only (hollow
+    /// 0.243 -> 0.232, swan/lily 0.295 -> 0.296) for 1.5x the time; so
+    /// did `flow.slide = `[`SLIDE_MEASURED`] (below), off for its time.
+    pub fn auto_trade() -> Self {
+        Self { auto_lambdas: AUTO_LAMBDAS.to_vec(), polish: 8, ..Self::default() }
+    }
+}
+
+/// The vertex slide measured with the automatic trade-off (share of the
+/// diagonal): camel/dog 0.158/0.317 -> 0.157/0.311, bird/fish 0.127/0.243 ->
+/// 0.128/0.240, camel/cat 0.146/0.261 -> 0.106/0.287, swan/lily unchanged
+/// (1% changed nothing, 0.25% about the same), for about 1.4x the time of
+/// an auto run, which is already near the 1 s budget: not used by default.
+pub const SLIDE_MEASURED: f64 = 0.005;
+
+/// The fidelity targets the automatic λ aims at (φ of Eq. 3).
+pub const TARGET_PHI_SOLID: f64 = 0.15;
+pub const TARGET_PHI_HOLLOW: f64 = 0.30;
+/// λ values the automatic choice walks through (measured against
+/// 0.5, 0.4, 0.35, 0.3, 0.25, 0.2 and 0.35, 0.2: as good or better, in
+/// half the time of the six).
+pub const AUTO_LAMBDAS: [f64; 3] = [0.4, 0.3, 0.2];
+
+/// max(φ1 / 0.15, φ2 / 0.30): at most 1 when both targets are met.
+pub fn target_score(c: &Coupled) -> f64 {
+    (c.solid.phi / TARGET_PHI_SOLID).max(c.hollow.phi / TARGET_PHI_HOLLOW)
 }
 
 impl Default for SearchOptions {
@@ -65,6 +112,9 @@ impl Default for SearchOptions {
             mirror: true,
             morph: MorphOptions::default(),
             polish: 4,
+            flow: FlowOptions::default(),
+            auto_lambdas: Vec::new(),
+            extra_candidates: Vec::new(),
         }
     }
 }
@@ -88,6 +138,9 @@ impl SearchOptions {
         let bad = |option, expected, got: String| Err(SearchError::BadOption { option, expected, got });
         if !(0.0..=1.0).contains(&self.morph.lambda) {
             return bad("lambda", "between 0 and 1", self.morph.lambda.to_string());
+        }
+        if let Some(l) = self.auto_lambdas.iter().find(|l| !(0.0..=1.0).contains(*l)) {
+            return bad("auto_lambdas", "between 0 and 1", l.to_string());
         }
         if self.rules.is_empty() {
             return bad("rules", "at least one rule", "none".into());
@@ -149,9 +202,22 @@ pub struct Scheme {
 /// Every valid scheme for S1, in enumeration order (candidate quadruples in
 /// lexicographic order, rules in the order given).
 pub fn schemes(s1: &Shape, options: &SearchOptions) -> Vec<Scheme> {
+    let mut all = schemes_with(s1, options, options.candidates);
+    // Another count places the uniform samples elsewhere: a wider set, not a finer one.
+    for &count in &options.extra_candidates {
+        for s in schemes_with(s1, options, count) {
+            if !all.iter().any(|t| t.rule == s.rule && t.layout.vertices == s.layout.vertices) {
+                all.push(s);
+            }
+        }
+    }
+    all
+}
+
+fn schemes_with(s1: &Shape, options: &SearchOptions, candidates: usize) -> Vec<Scheme> {
     let outline = &s1.outline;
     let n = outline.len();
-    let cand = candidate_vertices(outline, options.candidates);
+    let cand = candidate_vertices(outline, candidates);
     let min_gap = ((n as f64 * options.min_arc_share).ceil() as usize).max(2);
     let diag = outline.bbox().diagonal();
     let mut quads = Vec::new();
@@ -318,13 +384,85 @@ pub fn tile(s1: &Shape, s2: &Shape, top_k: usize, options: &SearchOptions) -> Re
     // Stable: ties keep the unmirrored, lower-index scheme first.
     done.sort_by(|a, b| a.coupled.energy.total_cmp(&b.coupled.energy));
     let polished = if options.polish == 0 { 0 } else { options.polish.max(top_k).min(done.len()) };
-    done[..polished].par_iter_mut().for_each(|c| polish(&mut c.coupled, &options.morph));
+    done[..polished].par_iter_mut().for_each(|c| {
+        polish(&mut c.coupled, &options.morph);
+        // Also before a trade: skipping it left swan/lily 0.313 and camel/dog 0.326 (not 0.295, 0.317).
+        flow_at_lambda(c, s1, options);
+    });
     done.sort_by(|a, b| a.coupled.energy.total_cmp(&b.coupled.energy));
+    if !options.auto_lambdas.is_empty() {
+        done[..polished].par_iter_mut().for_each(|c| trade(c, s1, options));
+        // The traded schemes first, by score; the rest keep their order.
+        done[..polished].sort_by(|a, b| {
+            target_score(&a.coupled)
+                .total_cmp(&target_score(&b.coupled))
+                .then(a.coupled.energy.total_cmp(&b.coupled.energy))
+        });
+    }
     if done.is_empty() {
         return Err(no_scheme());
     }
     done.truncate(top_k.max(1));
     Ok(done)
+}
+
+/// The area flow at the scheme's λ, kept where it lowers Liu's E.
+fn flow_at_lambda(c: &mut Candidate, s1: &Shape, options: &SearchOptions) {
+    if options.flow.rounds == 0 {
+        return;
+    }
+    let lambda = c.coupled.lambda;
+    let mut layout = c.scheme.layout.clone();
+    let found = flow(
+        &mut layout,
+        &c.coupled,
+        &s1.outline,
+        &c.coupled.s2_aligned,
+        lambda,
+        options.morph.match_points,
+        &options.flow,
+    );
+    if let Some(f) = found
+        && f.energy < c.coupled.energy
+    {
+        c.coupled = f;
+        c.scheme.layout = layout;
+    }
+}
+
+/// Walks λ down [`AUTO_LAMBDAS`], flowing from the previous λ's result,
+/// and keeps the state on the way with the lowest [`target_score`]: the
+/// flow trades area between the tiles almost all at once when λ crosses
+/// area(T1) / (area(T1) + area(T2)), so the best trade is usually a state
+/// in the middle of one flow, not its end.
+fn trade(c: &mut Candidate, s1: &Shape, options: &SearchOptions) {
+    // (score, arcs, S1 and S2 as aligned, λ, layout) of the best state seen.
+    type Kept = (f64, [Vec<Point>; 4], Polygon, Polygon, f64, Layout);
+    let score = |p: (f64, f64)| (p.0 / TARGET_PHI_SOLID).max(p.1 / TARGET_PHI_HOLLOW);
+    let mut kept: Option<Kept> = None;
+    let mut current = c.coupled.clone();
+    let mut layout = c.scheme.layout.clone();
+    let m = options.morph.match_points;
+    for &lambda in &options.auto_lambdas {
+        let mut observe = |s: State| {
+            let v = score(s.phi);
+            if kept.as_ref().is_none_or(|k| v < k.0) {
+                kept = Some((v, s.arcs.clone(), s.s1_aligned.clone(), s.s2_aligned.clone(), lambda, s.layout.clone()));
+            }
+        };
+        let s2 = current.s2_aligned.clone();
+        if let Some(f) = flow_observed(&mut layout, &current, &s1.outline, &s2, lambda, m, &options.flow, &mut observe)
+        {
+            current = f;
+        }
+    }
+    let Some((_, arcs, a1, a2, lambda, layout)) = kept else { return };
+    if let Some(found) = measured(&layout, arcs, &a1, &a2, lambda, m, c.coupled.weights, options.flow.icp_steps)
+        && target_score(&found) < target_score(&c.coupled)
+    {
+        c.coupled = found;
+        c.scheme.layout = layout;
+    }
 }
 
 /// A library shape ranked as S2 for a given S1.
@@ -402,6 +540,7 @@ pub fn suggest(
         if let Some(mut best) = rank(options, &s.shape, options.shortlist_per_rule) {
             if options.polish > 0 {
                 polish(&mut best.coupled, &options.morph);
+                flow_at_lambda(&mut best, s1, options);
             }
             if best.coupled.energy <= s.energy {
                 s.energy = best.coupled.energy;
