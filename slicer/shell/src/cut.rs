@@ -472,7 +472,8 @@ fn collapsed_rows(surface: &MappedSurface) -> Vec<Pole> {
         }
     }
     let mut poles: Vec<Pole> = Vec::new();
-    for &(a, b) in &directed {
+    // In the triangles' order, not the set's: the poles' order is the order their fans are added to the mesh.
+    for (a, b) in surface.mesh.triangles.iter().flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])]) {
         let (pa, pb) = (surface.mesh.vertices[a as usize], surface.mesh.vertices[b as usize]);
         if directed.contains(&(b, a)) || pa.distance(pb) > 1e-9 * scale {
             continue;
@@ -742,14 +743,17 @@ fn close_seam(points: &mut Vec<Point>, triangles: &mut Vec<[u32; 3]>, period: f6
                 directed.insert((tri[k], tri[(k + 1) % 3]), t);
             }
         }
+        // Sorted: the map's order would decide which edge a split goes to, and so the triangles' order.
         let boundary_on = |x: f64, directed: &HashMap<(u32, u32), usize>| -> Vec<(u32, u32)> {
-            directed
+            let mut edges: Vec<(u32, u32)> = directed
                 .keys()
                 .copied()
                 .filter(|&(a, b)| {
                     !directed.contains_key(&(b, a)) && on(points[a as usize], x) && on(points[b as usize], x)
                 })
-                .collect()
+                .collect();
+            edges.sort_unstable();
+            edges
         };
         let source: HashSet<u64> = boundary_on(from, &directed)
             .iter()
