@@ -836,3 +836,35 @@ pub fn map_points(surface: &MappedSurface, points: &[Point], options: &CutOption
         .filter_map(|(k, p)| Some((k, judge.locator.map(judge.wrap(*p), 1e-9)?)))
         .collect()
 }
+
+/// Whether each of `points` lies within `reach_mm` (in the plane) of the boundary of a hole the cut actually cut
+/// (or inside one), counting each hole's copies a period either way on a wrapping map.
+pub fn near_cut_holes(cut: &CutSurface, u_period: Option<f64>, points: &[Point], reach_mm: f64) -> Vec<bool> {
+    let shifts: &[f64] = if u_period.is_some() { &[-1.0, 0.0, 1.0] } else { &[0.0] };
+    let period = u_period.unwrap_or(0.0);
+    let holes: Vec<(Polygon, BoundingBox)> = cut
+        .holes_uv
+        .iter()
+        .flat_map(|h| shifts.iter().map(move |&k| h.translated(Point::new(k * period, 0.0))))
+        .map(|h| {
+            let b = h.bbox();
+            let grown = BoundingBox { min: b.min - Point::splat(reach_mm), max: b.max + Point::splat(reach_mm) };
+            (h, grown)
+        })
+        .collect();
+    points
+        .iter()
+        .map(|&p| {
+            holes.iter().any(|(hole, grown)| {
+                grown.contains(p)
+                    && (hole.contains(p) || hole.edges().any(|(a, b)| segment_distance(p, a, b) <= reach_mm))
+            })
+        })
+        .collect()
+}
+
+fn segment_distance(p: Point, a: Point, b: Point) -> f64 {
+    let d = b - a;
+    let t = if d.length_squared() > 0.0 { ((p - a).dot(d) / d.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
+    p.distance(a + d * t)
+}

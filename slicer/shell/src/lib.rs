@@ -126,8 +126,13 @@ pub struct Shell {
     pub mid: Mesh,
     /// Wall thickness per mid-surface vertex (mm).
     pub thickness_mm: Vec<f64>,
-    /// Connector sites on the mid-surface: every copy over the surface of every tiling vertex, where the map is
-    /// faithful enough to cut holes (a wrapping map's seam copies counted once).
+    /// Connector sites on the mid-surface: the copies over the surface of the tiling vertices (a wrapping map's
+    /// seam copies counted once) that lie on the boundary of at least one hole actually cut, and where the map is
+    /// faithful enough to cut holes. "On the boundary" is: within [`CONNECTOR_REACH_WIDTHS`] connector widths of
+    /// it in the map's plane (the widest connector, or `ShellOptions::connector_width_mm` if wider), since a site
+    /// sits at the holes' corners, up to about two widths from an acute one. Sites in solid zones (by a sphere's
+    /// polar caps, along a rim or a model's seam, where every hole around them was left solid) join nothing and
+    /// are left out.
     pub connectors: Vec<Vec3>,
     /// For each of `connectors`, which site it is a copy of: the tiling vertex index (`Tiling::tiling_vertices`,
     /// `Pattern::connectors`, the `widths` of [`shell_with_connector_widths`]) for [`make_shell`] and
@@ -179,8 +184,9 @@ pub fn shell_with_connector_widths(
 }
 
 /// The shell for holes given as a pattern already in the map's plane (e.g. [`pattern::placed_pattern`]'s, or any
-/// other moved by [`pattern::transform_pattern`]); `connector_sites` are plane points reported in 3D, and
-/// `Shell::connector_vertex[k]` is the index in `connector_sites` of `Shell::connectors[k]`.
+/// other moved by [`pattern::transform_pattern`]); `connector_sites` are plane points reported in 3D (those by a
+/// hole cut, see [`Shell::connectors`]), and `Shell::connector_vertex[k]` is the index in `connector_sites` of
+/// `Shell::connectors[k]`.
 pub fn shell_from_pattern(
     surface: &MappedSurface,
     pattern: &PeriodicPattern,
@@ -192,7 +198,13 @@ pub fn shell_from_pattern(
     let cut = cut(surface, pattern, &options.cut)?;
     let thickness = vec![options.wall_mm; cut.mesh.vertices.len()];
     let thick = thicken(&cut.mesh, &thickness)?;
-    let (connector_vertex, connectors) = cut::map_points(surface, connector_sites, &options.cut).into_iter().unzip();
+    // Only sites by a hole actually cut: elsewhere (a sphere's caps, along a rim or a model's seam) the surface is
+    // solid and a site there joins nothing.
+    let near = cut::near_cut_holes(&cut, surface.u_period, connector_sites, connector_reach_mm(options));
+    let kept: Vec<usize> = (0..connector_sites.len()).filter(|&k| near[k]).collect();
+    let kept_sites: Vec<Point> = kept.iter().map(|&k| connector_sites[k]).collect();
+    let (connector_vertex, connectors) =
+        cut::map_points(surface, &kept_sites, &options.cut).into_iter().map(|(i, p)| (kept[i], p)).unzip();
     let body = body_report(&thick.mesh);
     if !body.is_one_closed_outward_body() {
         return Err(ShellError::Shell(format!("the thickened shell is not one closed outward body: {body:?}")));
@@ -200,6 +212,18 @@ pub fn shell_from_pattern(
     let min_wall = min_thickness(&thick.mesh, 3.0 * options.wall_mm);
     let report = ShellReport::new(surface, &cut, &thick, &body, min_wall, placement, options);
     Ok(Shell { mesh: thick.mesh, mid: cut.mesh, thickness_mm: thickness, connectors, connector_vertex, report })
+}
+
+/// How many connector widths from a hole cut (in the plane) a connector site may be and still be on its edge.
+/// A site is a tiling vertex, at the corners of the holes around it: (w/2)/sin(θ/2) from the corner of a hole
+/// whose corner there has angle θ (one width at 60°, two at 29°), plus what the cut shrank the hole by for the
+/// map's stretch (under 0.41 w at the default `min_stretch`). On the camel–dog tiling the sites by a hole cut are
+/// at most 2 w from it, the sites whose every hole was left solid at least 5 w (a tile's width) from any.
+pub const CONNECTOR_REACH_WIDTHS: f64 = 3.0;
+
+/// [`CONNECTOR_REACH_WIDTHS`] of the widest connector (or of `connector_width_mm` if wider), in mm.
+fn connector_reach_mm(options: &ShellOptions) -> f64 {
+    CONNECTOR_REACH_WIDTHS * options.connector_width_mm.max(options.cut.bridge_mm)
 }
 
 fn uv_bounds(surface: &MappedSurface) -> BoundingBox {

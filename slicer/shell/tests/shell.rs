@@ -1,7 +1,7 @@
 //! End-to-end: a tiling and a primitive in, the written shell read back and checked.
 use std::path::Path;
 
-use dualtile_mesh::Mesh;
+use dualtile_mesh::{Mesh, Vec3};
 use dualtile_shell::{
     Primitive, Scale, ShellOptions, body_report, choose_placement, make_shell, min_thickness,
     shell_with_connector_widths,
@@ -218,4 +218,83 @@ fn bridges_between_holes_are_a_connector_wide_on_the_sphere_itself() {
     // The pattern stage's own tolerance; without the widening this sphere's holes come 1.446 mm apart.
     let tolerance = dualtile_pattern::tolerance::GAP_TOLERANCE_MM;
     assert!(closest >= 1.5 - tolerance, "holes {closest:.3} mm apart on the surface");
+}
+
+/// Distance from `p` to the segment `a`–`b`.
+fn segment_distance(p: Vec3, a: Vec3, b: Vec3) -> f64 {
+    let d = b - a;
+    let t = if d.length_squared() > 0.0 { ((p - a).dot(d) / d.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
+    p.distance(a + d * t)
+}
+
+#[test]
+fn connector_sites_are_only_those_on_the_edge_of_a_hole_cut() {
+    // A cylinder's map is an isometry (no stretch, so no hole is shrunk): distances in the plane are distances on
+    // the surface, and the 3D mid-surface's hole edges say independently where the holes went.
+    let surface = Primitive::parse("cylinder:80x60").unwrap().surface(4.0);
+    let tiling = tiling();
+    let options = coarse(30);
+    let width = options.connector_width_mm;
+    let reach = dualtile_shell::CONNECTOR_REACH_WIDTHS * width;
+    let placement = choose_placement(&surface, &tiling, &options).unwrap();
+    let n = tiling.tiling_vertices.len();
+    let shell = shell_with_connector_widths(&surface, &tiling, placement, &vec![width; n], &options).unwrap();
+    assert_eq!(shell.connectors.len(), shell.connector_vertex.len());
+    // Every copy of every tiling vertex over the map, as the stage had them before the filter.
+    let pattern = dualtile_shell::pattern::placed_pattern(&tiling, &placement, &vec![width; n]).unwrap();
+    let [a, b] = pattern.lattice;
+    let period = surface.u_period.unwrap();
+    let (lo, hi) = surface.uv.iter().fold(([f64::MAX; 2], [f64::MIN; 2]), |(lo, hi), p| {
+        ([lo[0].min(p[0]), lo[1].min(p[1])], [hi[0].max(p[0]), hi[1].max(p[1])])
+    });
+    let (mut sites, mut vertex) = (Vec::new(), Vec::new());
+    for (k, c) in pattern.connectors.iter().enumerate() {
+        for i in -60..=60 {
+            for j in -60..=60 {
+                let q = c.position + a * f64::from(i) + b * f64::from(j);
+                if q.x >= lo[0] && q.x < period - 1e-9 && q.y >= lo[1] && q.y <= hi[1] {
+                    sites.push(q);
+                    vertex.push(k);
+                }
+            }
+        }
+    }
+    let all = dualtile_shell::cut::map_points(&surface, &sites, &options.cut);
+    // The holes' edges on the mid-surface: every boundary loop but the two rims (the longest).
+    let mid = &shell.mid.vertices;
+    let perimeter =
+        |l: &Vec<u32>| (0..l.len()).map(|i| mid[l[i] as usize].distance(mid[l[(i + 1) % l.len()] as usize])).sum();
+    let mut loops = boundary_loops(&shell.mid);
+    loops.sort_by(|x, y| f64::total_cmp(&perimeter(x), &perimeter(y)));
+    loops.truncate(loops.len() - 2);
+    assert_eq!(loops.len(), shell.report.tiles_cut);
+    let to_hole = |p: Vec3| {
+        loops
+            .iter()
+            .flat_map(|l| (0..l.len()).map(move |i| (l[i], l[(i + 1) % l.len()])))
+            .map(|(u, v)| segment_distance(p, mid[u as usize], mid[v as usize]))
+            .fold(f64::INFINITY, f64::min)
+    };
+    let (mut kept, mut dropped) = (0, 0);
+    for &(s, p) in &all {
+        // Tiling vertices can be lattice copies of each other: a site is its position and its tiling vertex.
+        let listed = shell
+            .connectors
+            .iter()
+            .zip(&shell.connector_vertex)
+            .position(|(c, &v)| c.distance(p) < 1e-9 && v == vertex[s]);
+        let d = to_hole(p);
+        // 0.1 mm for the chords of the hole edges (4 mm facets on a 40 mm radius sag 0.05 mm).
+        if listed.is_some() {
+            assert!(d <= reach + 0.1, "site {p} is listed {d:.3} mm from the nearest hole cut");
+            kept += 1;
+        } else {
+            assert!(d > reach - 0.1, "site {p} is {d:.3} mm from a hole cut and not listed");
+            dropped += 1;
+        }
+    }
+    assert_eq!(kept, shell.connectors.len(), "every listed site (and its connector_vertex) is one of the copies");
+    assert!(dropped > 0, "sites by the rims, where holes were left solid, are left out");
+    // Each tiling vertex still has copies by the holes.
+    assert!((0..n).all(|v| shell.connector_vertex.contains(&v)), "{:?}", shell.connector_vertex);
 }
