@@ -472,7 +472,8 @@ fn collapsed_rows(surface: &MappedSurface) -> Vec<Pole> {
         }
     }
     let mut poles: Vec<Pole> = Vec::new();
-    for &(a, b) in &directed {
+    // In the triangles' order, not the set's: the poles' order is the order their fans are added to the mesh.
+    for (a, b) in surface.mesh.triangles.iter().flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])]) {
         let (pa, pb) = (surface.mesh.vertices[a as usize], surface.mesh.vertices[b as usize]);
         if directed.contains(&(b, a)) || pa.distance(pb) > 1e-9 * scale {
             continue;
@@ -742,14 +743,17 @@ fn close_seam(points: &mut Vec<Point>, triangles: &mut Vec<[u32; 3]>, period: f6
                 directed.insert((tri[k], tri[(k + 1) % 3]), t);
             }
         }
+        // Sorted: the map's order would decide which edge a split goes to, and so the triangles' order.
         let boundary_on = |x: f64, directed: &HashMap<(u32, u32), usize>| -> Vec<(u32, u32)> {
-            directed
+            let mut edges: Vec<(u32, u32)> = directed
                 .keys()
                 .copied()
                 .filter(|&(a, b)| {
                     !directed.contains_key(&(b, a)) && on(points[a as usize], x) && on(points[b as usize], x)
                 })
-                .collect()
+                .collect();
+            edges.sort_unstable();
+            edges
         };
         let source: HashSet<u64> = boundary_on(from, &directed)
             .iter()
@@ -831,4 +835,36 @@ pub fn map_points(surface: &MappedSurface, points: &[Point], options: &CutOption
         .filter(|(_, p)| judge.faithful(**p))
         .filter_map(|(k, p)| Some((k, judge.locator.map(judge.wrap(*p), 1e-9)?)))
         .collect()
+}
+
+/// Whether each of `points` lies within `reach_mm` (in the plane) of the boundary of a hole the cut actually cut
+/// (or inside one), counting each hole's copies a period either way on a wrapping map.
+pub fn near_cut_holes(cut: &CutSurface, u_period: Option<f64>, points: &[Point], reach_mm: f64) -> Vec<bool> {
+    let shifts: &[f64] = if u_period.is_some() { &[-1.0, 0.0, 1.0] } else { &[0.0] };
+    let period = u_period.unwrap_or(0.0);
+    let holes: Vec<(Polygon, BoundingBox)> = cut
+        .holes_uv
+        .iter()
+        .flat_map(|h| shifts.iter().map(move |&k| h.translated(Point::new(k * period, 0.0))))
+        .map(|h| {
+            let b = h.bbox();
+            let grown = BoundingBox { min: b.min - Point::splat(reach_mm), max: b.max + Point::splat(reach_mm) };
+            (h, grown)
+        })
+        .collect();
+    points
+        .iter()
+        .map(|&p| {
+            holes.iter().any(|(hole, grown)| {
+                grown.contains(p)
+                    && (hole.contains(p) || hole.edges().any(|(a, b)| segment_distance(p, a, b) <= reach_mm))
+            })
+        })
+        .collect()
+}
+
+fn segment_distance(p: Point, a: Point, b: Point) -> f64 {
+    let d = b - a;
+    let t = if d.length_squared() > 0.0 { ((p - a).dot(d) / d.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
+    p.distance(a + d * t)
 }
