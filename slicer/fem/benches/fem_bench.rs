@@ -56,7 +56,7 @@ fn main() {
         ),
     ];
     println!(
-        "{:<13} {:<9} {:>7} {:>7} {:>8} {:>9} {:>10} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9} {:>7}",
+        "{:<13} {:<9} {:>7} {:>7} {:>8} {:>9} {:>10} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9} {:>7} {:>4}",
         "case",
         "order",
         "tets",
@@ -70,7 +70,8 @@ fn main() {
         "num_s",
         "total_s",
         "vM_MPa",
-        "GFlop"
+        "GFlop",
+        "cg"
     );
     for (name, order, make) in &cases {
         let label = format!("{name}-{order:?}").to_lowercase();
@@ -82,10 +83,16 @@ fn main() {
         let mesh_s = t.elapsed().as_secs_f64();
         let mut o = FemOptions::default();
         o.order = *order;
+        // DUALTILE_FEM_SOLVER=ORDERING,PRECISION (scalar_amd|node_amd, double|mixed) to compare variants.
+        if let Ok(v) = std::env::var("DUALTILE_FEM_SOLVER") {
+            let (ordering, precision) = v.split_once(',').expect("DUALTILE_FEM_SOLVER=ORDERING,PRECISION");
+            o.solver.ordering = serde_json::from_str(&format!("\"{ordering}\"")).expect("ordering");
+            o.solver.precision = serde_json::from_str(&format!("\"{precision}\"")).expect("precision");
+        }
         let a = analyse(&mesh, &case, &Elastic::pla(), &o).expect("bench case solves");
         let s = a.report.stats;
         println!(
-            "{:<13} {:<9} {:>7} {:>7} {:>8} {:>9} {:>10} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>9.3} {:>7.2}",
+            "{:<13} {:<9} {:>7} {:>7} {:>8} {:>9} {:>10} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>9.3} {:>7.2} {:>4}",
             name,
             format!("{order:?}").to_lowercase(),
             s.elements,
@@ -99,7 +106,8 @@ fn main() {
             s.numeric_s,
             s.total_s,
             a.report.max_von_mises_mpa,
-            s.factor_flops * 1e-9
+            s.factor_flops * 1e-9,
+            s.iterations
         );
     }
 }

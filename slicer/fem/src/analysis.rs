@@ -2,10 +2,11 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::FemError;
+use crate::factor::SolverOptions;
 use crate::load::LoadCase;
 use crate::mesh::{QualityReport, TetMesh};
 use crate::model::{Discretization, Elastic, ElementOrder, NodalBc};
-use crate::solve::{Solution, SolveStats, solve};
+use crate::solve::{Solution, SolveStats, solve_with};
 
 /// Options of [`analyse`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -16,11 +17,14 @@ pub struct FemOptions {
     /// The part passes when `yield / max von Mises >= required_safety_factor`. Default 1.0: below yield, as in
     /// Liu et al.
     pub required_safety_factor: f64,
+    /// Ordering and factorisation precision of the sparse solve.
+    #[serde(default)]
+    pub solver: SolverOptions,
 }
 
 impl Default for FemOptions {
     fn default() -> Self {
-        Self { order: ElementOrder::Quadratic, required_safety_factor: 1.0 }
+        Self { order: ElementOrder::Quadratic, required_safety_factor: 1.0, solver: SolverOptions::default() }
     }
 }
 
@@ -74,7 +78,7 @@ pub fn analyse(
     }
     let disc = Discretization::new(mesh, options.order);
     let bc = NodalBc::resolve(mesh, &disc, case, material)?;
-    let solution = solve(&disc, material, &bc)?;
+    let solution = solve_with(&disc, material, &bc, &options.solver)?;
     let report = summarise(mesh, &disc, &bc, &solution, material, options);
     Ok(Analysis { disc, bc, solution, report })
 }

@@ -2,20 +2,14 @@
 //! stress recovery.
 use std::time::Instant;
 
-use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::sparse::linalg::cholesky::{
-    SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering, factorize_symbolic_cholesky,
-};
-use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
-use faer::{Conj, Mat, Side};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::element::{Lame, barycentric_gradients, node_barycentric, stiffness, stress_at, von_mises};
 use crate::error::FemError;
+use crate::factor::{Lower, SolverOptions, factor_and_solve};
 use crate::model::{Discretization, Elastic, NodalBc};
 use crate::rigid::check_rigid_modes;
-use crate::tolerance::RESIDUAL_REL;
 
 /// Times and sizes of one solve.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -40,6 +34,9 @@ pub struct SolveStats {
     pub total_s: f64,
     /// ‖K u − f‖ / ‖f‖.
     pub relative_residual: f64,
+    /// Conjugate-gradient steps after a single-precision factorisation (0 for the double-precision direct solve).
+    #[serde(default)]
+    pub iterations: usize,
 }
 
 /// Displacements and stresses on the nodes of a discretisation.
@@ -220,10 +217,17 @@ impl Pattern {
 const BATCH: usize = 2048;
 
 /// Solves the linear-elastic problem.
-// faer's parameter structs (symbolic params, regularisation, Spec) live deep in its module tree; their defaults
-// read better as `Default::default()`.
-#[allow(clippy::default_trait_access)]
 pub fn solve(disc: &Discretization, material: &Elastic, bc: &NodalBc) -> Result<Solution, FemError> {
+    solve_with(disc, material, bc, &SolverOptions::default())
+}
+
+/// [`solve`] with a choice of ordering and factorisation precision.
+pub fn solve_with(
+    disc: &Discretization,
+    material: &Elastic,
+    bc: &NodalBc,
+    options: &SolverOptions,
+) -> Result<Solution, FemError> {
     material.validate()?;
     let t0 = Instant::now();
     let nn = disc.nodes.len();
@@ -304,65 +308,38 @@ pub fn solve(disc: &Discretization, material: &Elastic, bc: &NodalBc) -> Result<
     let assembly_s = t0.elapsed().as_secs_f64();
 
     let n = dofs.count;
-    let mut rhs = Mat::<f64>::zeros(n, 1);
+    let mut rhs = vec![0.0; n];
     for node in 0..nn {
         for c in 0..3 {
             if dofs.free[node][c] {
-                rhs[(dofs.first[node] as usize + dofs.rank(node, c), 0)] = bc.force[node][c];
+                rhs[dofs.first[node] as usize + dofs.rank(node, c)] = bc.force[node][c];
             }
         }
     }
-    let t1 = Instant::now();
-    // faer's low-level API, so the factor's size (fill-in) can be reported. AMD on the scalar matrix: orderings of
-    // our own (node-graph AMD, geometric nested dissection) were measured against it on the bench's shells (README,
-    // FEM section); none was better on both the one- and two-layer shells, so the maintained one stays.
-    let solver_err = |what: &str, e: &dyn std::fmt::Debug| FemError::Solver { detail: format!("{what}: {e:?}") };
-    let symbolic_matrix =
-        SymbolicSparseColMat::<u32>::new_checked(n, n, pattern.col_ptr.clone(), None, pattern.row_idx.clone());
-    let k_ref = SparseColMatRef::<u32, f64>::new(symbolic_matrix.as_ref(), &values);
-    let symbolic =
-        factorize_symbolic_cholesky(symbolic_matrix.as_ref(), Side::Lower, SymmetricOrdering::Amd, Default::default())
-            .map_err(|e| solver_err("symbolic factorisation", &e))?;
-    let factor_flops = factor_flops(&symbolic);
-    let symbolic_s = t1.elapsed().as_secs_f64();
-    let t2 = Instant::now();
-    let par = faer::get_global_parallelism();
-    let mut factor = Vec::new();
-    factor.try_reserve_exact(symbolic.len_val()).map_err(|e| solver_err("factor storage", &e))?;
-    factor.resize(symbolic.len_val(), 0.0f64);
-    let mut mem = MemBuffer::try_new(symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()))
-        .map_err(|e| solver_err("workspace", &e))?;
-    let llt = symbolic
-        .factorize_numeric_llt(
-            &mut factor,
-            k_ref,
-            Side::Lower,
-            Default::default(),
-            par,
-            MemStack::new(&mut mem),
-            Default::default(),
-        )
-        .map_err(|e| FemError::Singular { detail: format!("{e:?}") })?;
-    let numeric_s = t2.elapsed().as_secs_f64();
+    let node_count: Vec<u8> = (0..nn).map(|v| dofs.nfree(v) as u8).collect();
+    let lower = Lower {
+        col_ptr: &pattern.col_ptr,
+        row_idx: &pattern.row_idx,
+        values: &values,
+        node_first: &dofs.first,
+        node_count: &node_count,
+        up_ptr: &pattern.up_ptr,
+        up_node: &pattern.up_node,
+    };
+    let solved = factor_and_solve(&lower, &rhs, options)?;
     let t3 = Instant::now();
-    let mut u = rhs.clone();
-    let mut mem =
-        MemBuffer::try_new(symbolic.solve_in_place_scratch::<f64>(1, par)).map_err(|e| solver_err("workspace", &e))?;
-    llt.solve_in_place_with_conj(Conj::No, u.as_mut(), par, MemStack::new(&mut mem));
-    let relative_residual = residual(&pattern, &values, &u, &rhs);
-    if relative_residual.is_nan() || relative_residual > RESIDUAL_REL {
-        return Err(FemError::Singular { detail: format!("relative residual {relative_residual:e} after the solve") });
-    }
+    let u = &solved.u;
+    let relative_residual = solved.relative_residual;
     let mut displacement = vec![[0.0; 3]; nn];
     for node in 0..nn {
         for c in 0..3 {
             if dofs.free[node][c] {
-                displacement[node][c] = u[(dofs.first[node] as usize + dofs.rank(node, c), 0)];
+                displacement[node][c] = u[dofs.first[node] as usize + dofs.rank(node, c)];
             }
         }
     }
     let (nodal_von_mises, element_von_mises) = recover_stress(disc, lame, &displacement);
-    let recovery_s = t3.elapsed().as_secs_f64();
+    let recovery_s = solved.solve_s + t3.elapsed().as_secs_f64();
     Ok(Solution {
         displacement,
         nodal_von_mises,
@@ -372,57 +349,17 @@ pub fn solve(disc: &Discretization, material: &Elastic, bc: &NodalBc) -> Result<
             elements: disc.elements(),
             dofs: n,
             nnz: values.len(),
-            factor_nnz: symbolic.len_val(),
-            factor_flops,
+            factor_nnz: solved.factor_nnz,
+            factor_flops: solved.factor_flops,
             assembly_s,
-            symbolic_s,
-            numeric_s,
+            symbolic_s: solved.symbolic_s,
+            numeric_s: solved.numeric_s,
+            iterations: solved.iterations,
             recovery_s,
             total_s: t0.elapsed().as_secs_f64(),
             relative_residual,
         },
     })
-}
-
-/// Σ (column count)² over the factor: the multiply-adds of a left-looking or multifrontal factorisation.
-fn factor_flops(symbolic: &SymbolicCholesky<u32>) -> f64 {
-    match symbolic.raw() {
-        SymbolicCholeskyRaw::Supernodal(s) => {
-            let (begin, end, rows) = (s.supernode_begin(), s.supernode_end(), s.col_ptr_for_row_idx());
-            (0..s.n_supernodes())
-                .map(|k| {
-                    let below = (rows[k + 1] - rows[k]) as f64;
-                    (0..end[k] - begin[k]).map(|j| (f64::from(j) + 1.0 + below).powi(2)).sum::<f64>()
-                })
-                .sum()
-        }
-        SymbolicCholeskyRaw::Simplicial(s) => {
-            let ptr = s.col_ptr();
-            (0..s.ncols()).map(|j| f64::from(ptr[j + 1] - ptr[j]).powi(2)).sum()
-        }
-    }
-}
-
-/// ‖K u − f‖ / ‖f‖ with K stored as its lower triangle.
-fn residual(p: &Pattern, values: &[f64], u: &Mat<f64>, f: &Mat<f64>) -> f64 {
-    let n = u.nrows();
-    let mut ku = vec![0.0; n];
-    for j in 0..n {
-        for s in p.col_ptr[j] as usize..p.col_ptr[j + 1] as usize {
-            let i = p.row_idx[s] as usize;
-            ku[i] += values[s] * u[(j, 0)];
-            if i != j {
-                ku[j] += values[s] * u[(i, 0)];
-            }
-        }
-    }
-    let mut r2 = 0.0;
-    let mut f2 = 0.0;
-    for i in 0..n {
-        r2 += (ku[i] - f[(i, 0)]).powi(2);
-        f2 += f[(i, 0)].powi(2);
-    }
-    (r2 / f2.max(f64::MIN_POSITIVE)).sqrt()
 }
 
 /// Element-centroid von Mises and the nodal average of each element's value at the node.

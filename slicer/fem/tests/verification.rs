@@ -446,3 +446,55 @@ fn assembly_does_not_depend_on_the_thread_count() {
         }
     }
 }
+
+/// The mixed-precision solve (single-precision Cholesky preconditioning double-precision CG) gives the direct
+/// solve's answer on a thin, bending-dominated shell, for either ordering; with CG denied any step it falls back to
+/// the direct solve instead of returning an unconverged field.
+#[test]
+fn mixed_precision_and_node_ordering_agree_with_the_direct_solve() {
+    use dualtile_fem::generate::grid_surface;
+    use dualtile_fem::{Ordering, Precision};
+    let surface = grid_surface(60, 6, 120.0, 12.0, |p| p);
+    let mesh = extrude_shell(&surface, &vec![1.2; surface.positions.len()], &ShellOptions::default()).unwrap().mesh;
+    let case = LoadCase::parse(&["x<=0"], &["pressure=0.002"]).unwrap();
+    let m = Elastic::pla();
+    let run = |ordering, precision, max_iterations| {
+        let mut o = opts(ElementOrder::Quadratic);
+        o.solver.ordering = ordering;
+        o.solver.precision = precision;
+        o.solver.cg_max_iterations = max_iterations;
+        analyse(&mesh, &case, &m, &o).unwrap()
+    };
+    let direct = run(Ordering::ScalarAmd, Precision::Double, 60);
+    assert_eq!(direct.report.stats.iterations, 0);
+    let scale = direct.report.max_displacement_mm;
+    assert!(scale > 1.0, "the strip should bend visibly: {scale} mm");
+    for (ordering, precision) in [
+        (Ordering::NodeAmd, Precision::Double),
+        (Ordering::NodeAmd, Precision::Mixed),
+        (Ordering::ScalarAmd, Precision::Mixed),
+    ] {
+        let a = run(ordering, precision, 60);
+        let worst = a
+            .solution
+            .displacement
+            .iter()
+            .zip(&direct.solution.displacement)
+            .map(|(u, v)| (0..3).map(|c| (u[c] - v[c]).abs()).fold(0.0, f64::max))
+            .fold(0.0, f64::max);
+        let residual = a.report.stats.relative_residual;
+        eprintln!("{ordering:?}/{precision:?}: max |Δu| {worst:e} mm of {scale} mm, residual {residual:e}");
+        assert!(worst < 1e-6 * scale, "{ordering:?}/{precision:?}: displacements differ by {worst} mm");
+        // The residual of any solution computed in double precision bottoms out at rounding times |K||u| / |f|,
+        // about 2e-7 for this soft strip: the check is the solver's own bound, the accuracy is in Δu above.
+        assert!(residual < 1e-6, "{ordering:?}/{precision:?}: residual {residual:e}");
+        if precision == Precision::Mixed {
+            let it = a.report.stats.iterations;
+            assert!((1..=30).contains(&it), "{ordering:?}: {it} CG steps");
+        }
+    }
+    let fallback = run(Ordering::NodeAmd, Precision::Mixed, 0);
+    assert!(fallback.report.stats.relative_residual < 1e-6);
+    let d = (fallback.report.max_displacement_mm / scale - 1.0).abs();
+    assert!(d < 1e-6, "fallback differs by {d}");
+}
