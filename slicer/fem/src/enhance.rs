@@ -34,6 +34,13 @@ pub trait Design {
     fn initial(&self) -> DesignParams;
     /// Where the connectors (tiling vertices) are, one per `connector_width_mm` entry.
     fn connector_positions(&self) -> Vec<[f64; 3]>;
+    /// Every place each connector's width applies, one list per `connector_width_mm` entry. A periodic pattern
+    /// has one width per tiling vertex of its period, which applies at every copy of that vertex over the part;
+    /// the loop widens the connector when any copy is near an over-stressed node. Default: the one position of
+    /// [`Design::connector_positions`].
+    fn connector_sites(&self) -> Vec<Vec<[f64; 3]>> {
+        self.connector_positions().into_iter().map(|p| vec![p]).collect()
+    }
     /// Mid-surface vertex positions, one per `thickness_mm` entry.
     fn vertex_positions(&self) -> Vec<[f64; 3]>;
     fn build(&self, params: &DesignParams) -> Result<BuiltDesign, String>;
@@ -176,7 +183,7 @@ pub fn enhance(
     options: &EnhanceOptions,
 ) -> Result<Enhanced, EnhanceError> {
     let mut params = design.initial();
-    let connectors = design.connector_positions();
+    let connectors = design.connector_sites();
     let vertices = design.vertex_positions();
     if connectors.len() != params.connector_width_mm.len() || vertices.len() != params.thickness_mm.len() {
         return Err(EnhanceError::Params {
@@ -234,9 +241,10 @@ pub fn enhance(
         let reach = options.connector_reach_widths * bound;
         let step = bound / options.connector_steps.max(1) as f64;
         changed = 0;
-        for (c, pos) in connectors.iter().enumerate().filter(|_| no_widening.is_none()) {
+        for (c, sites) in connectors.iter().enumerate().filter(|_| no_widening.is_none()) {
             let w = params.connector_width_mm[c];
-            if w >= bound || !hot.iter().any(|&n| norm(sub(built.mesh.nodes[n], *pos)) <= reach) {
+            let near = |pos: &[f64; 3]| hot.iter().any(|&n| norm(sub(built.mesh.nodes[n], *pos)) <= reach);
+            if w >= bound || !sites.iter().any(near) {
                 continue;
             }
             params.connector_width_mm[c] = (w + step).min(bound);

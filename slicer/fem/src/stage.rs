@@ -128,6 +128,8 @@ pub struct StageOutcome {
     pub analysis: Analysis,
     /// The final wall thickness per mid-surface vertex (the input's when not optimising).
     pub thickness_mm: Vec<f64>,
+    /// The final design parameters (connector widths and thickness), what a design rebuilds the part from.
+    pub params: DesignParams,
 }
 
 /// Checks (or, with `optimize`, enhances) the shell whose mid-surface is `mid`.
@@ -149,16 +151,16 @@ pub fn run_design(
     options: &StageOptions,
 ) -> Result<StageOutcome, StageError> {
     material.validate()?;
-    let (analysis, iterations, stop, notes, thickness_mm) = if options.optimize {
+    let (analysis, iterations, stop, notes, params) = if options.optimize {
         let e = enhance(design, case, material, &options.enhance)?;
         e.built.mesh.check_watertight().map_err(StageError::NotWatertight)?;
-        (e.analysis, e.iterations, Some(e.stop.to_string()), e.notes, e.params.thickness_mm)
+        (e.analysis, e.iterations, Some(e.stop.to_string()), e.notes, e.params)
     } else {
         let params = design.initial();
         let built = design.build(&params).map_err(|detail| EnhanceError::Build { iteration: 0, detail })?;
         let analysis = analyse(&built.mesh, case, material, options.fem())?;
         let first = Iteration::from_analysis(0, Phase::Initial, 0, &analysis);
-        (analysis, vec![first], None, Vec::new(), params.thickness_mm)
+        (analysis, vec![first], None, Vec::new(), params)
     };
     let json = FemJson {
         report: analysis.report.clone(),
@@ -168,7 +170,7 @@ pub fn run_design(
         stop,
         notes,
     };
-    Ok(StageOutcome { json, analysis, thickness_mm })
+    Ok(StageOutcome { json, analysis, thickness_mm: params.thickness_mm.clone(), params })
 }
 
 /// Writes `fem.json`, `fem.vtu` and `stress.png` into `dir` (created if missing), and with `mid` the mid-surface

@@ -14,6 +14,7 @@
 //! midsurface.json.
 pub mod check;
 pub mod cut;
+pub mod design;
 mod model;
 pub mod output;
 pub mod pattern;
@@ -30,6 +31,7 @@ use serde::Serialize;
 
 pub use check::{BodyReport, body_report, min_thickness};
 pub use cut::{CutOptions, CutSurface, cut};
+pub use design::{OptimizeError, Optimized, ShellDesign, optimize_shell};
 pub use model::{ModelReport, load_model, repair};
 pub use output::{DistortionSummary, ShellReport};
 pub use placement::{Placement, Scale};
@@ -88,7 +90,7 @@ impl Default for ShellOptions {
 }
 
 impl ShellOptions {
-    fn validate(&self) -> Result<(), ShellError> {
+    pub(crate) fn validate(&self) -> Result<(), ShellError> {
         let positive = |name: &str, v: f64, max: f64| {
             if v.is_finite() && v > 0.0 && v <= max {
                 Ok(())
@@ -145,23 +147,36 @@ pub fn shell_from_pattern(
     options.validate()?;
     let cut = cut(surface, pattern, &options.cut)?;
     let thickness = vec![options.wall_mm; cut.mesh.vertices.len()];
-    let thick = thicken(&cut.mesh, &thickness)?;
     let connectors = cut::map_points(surface, connector_sites, &options.cut);
+    shell_from_cut(surface, &cut, thickness, connectors, placement, options)
+}
+
+/// The shell of a cut mid-surface with a wall thickness per vertex (as the FEM loop leaves it).
+pub fn shell_from_cut(
+    surface: &MappedSurface,
+    cut: &CutSurface,
+    thickness: Vec<f64>,
+    connectors: Vec<Vec3>,
+    placement: Option<Placement>,
+    options: &ShellOptions,
+) -> Result<Shell, ShellError> {
+    let thick = thicken(&cut.mesh, &thickness)?;
     let body = body_report(&thick.mesh);
     if !body.is_one_closed_outward_body() {
         return Err(ShellError::Shell(format!("the thickened shell is not one closed outward body: {body:?}")));
     }
-    let min_wall = min_thickness(&thick.mesh, 3.0 * options.wall_mm);
-    let report = ShellReport::new(surface, &cut, &thick, &body, min_wall, placement, options);
-    Ok(Shell { mesh: thick.mesh, mid: cut.mesh, thickness_mm: thickness, connectors, report })
+    let widest = thickness.iter().copied().fold(options.wall_mm, f64::max);
+    let min_wall = min_thickness(&thick.mesh, 3.0 * widest);
+    let report = ShellReport::new(surface, cut, &thick, &body, min_wall, placement, options);
+    Ok(Shell { mesh: thick.mesh, mid: cut.mesh.clone(), thickness_mm: thickness, connectors, report })
 }
 
-fn uv_bounds(surface: &MappedSurface) -> BoundingBox {
+pub(crate) fn uv_bounds(surface: &MappedSurface) -> BoundingBox {
     BoundingBox::from_points(&surface.uv.iter().map(|p| Point::from_array(*p)).collect::<Vec<_>>())
 }
 
 /// Copies of `points` at every lattice translation that lands them in `window`.
-fn replicate(points: &[Point], lattice: [Point; 2], window: BoundingBox) -> Vec<Point> {
+pub(crate) fn replicate(points: &[Point], lattice: [Point; 2], window: BoundingBox) -> Vec<Point> {
     let [a, b] = lattice;
     let det = a.perp_dot(b);
     if det.abs() < 1e-12 || window.is_empty() {

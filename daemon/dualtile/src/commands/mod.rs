@@ -7,6 +7,7 @@ mod profiles;
 mod run;
 mod serve;
 pub mod shell;
+mod shell_optimize;
 pub mod sim_printer;
 pub mod slice;
 mod slice_sla;

@@ -44,6 +44,8 @@ pub struct ShellArgs {
     /// Also load the profiles in this file or folder.
     #[arg(long = "profiles")]
     pub profiles_dir: Option<PathBuf>,
+    #[command(flatten)]
+    pub fem: super::shell_optimize::OptimizeArgs,
 }
 
 pub fn run(args: &ShellArgs) -> Result<(), Failure> {
@@ -74,6 +76,9 @@ pub fn run(args: &ShellArgs) -> Result<(), Failure> {
         }
         (None, None) => unreachable!("clap requires --model or --primitive"),
     };
+    if args.fem.optimize {
+        return super::shell_optimize::run(&args.fem, &set, &surface, &tiling, &options, &args.out);
+    }
     let shell = make_shell(&surface, &tiling, &options).map_err(Failure::user)?;
     shell.write(&args.out, options.render_px).map_err(Failure::user)?;
     let r = &shell.report;

@@ -1,0 +1,382 @@
+//! The shell as a design the FEM loop ([`dualtile_fem::enhance`]) can rebuild: it keeps the surface, the tiling
+//! and the placement, so it can re-cut the holes with wider connectors, which a bare `midsurface.json` cannot.
+//!
+//! Parameters:
+//! - one connector width per tiling vertex of the period (`Tiling::tiling_vertices` order), as
+//!   `dualtile_pattern::fabricate` takes them: a width applies at every copy of its vertex over the surface, so the
+//!   loop is told all of them ([`dualtile_fem::Design::connector_sites`]);
+//! - one wall thickness per vertex of the *initial* mid-surface ([`ShellDesign::base`]). Re-cutting with other
+//!   widths moves the hole outlines and re-meshes the surface, so its vertices change; each new vertex takes the
+//!   thickness of the nearest initial vertex (by 3D position). Thickening is therefore exact away from the holes and
+//!   follows the nearest old vertex next to a re-cut outline.
+use std::sync::{Arc, Mutex};
+
+use dualtile_fem::stage::{self, StageError, StageOptions, StageOutcome};
+use dualtile_fem::{BuiltDesign, Design, DesignParams, Elastic, LoadCase, SurfaceMesh, extrude_shell};
+use dualtile_geom::{DAffine2, Point};
+use dualtile_mesh::Vec3;
+use dualtile_pattern::{PatternOptions, fabricate};
+use dualtile_tiling::Tiling;
+
+use crate::cut::{CutSurface, cut, map_points};
+use crate::placement::Placement;
+use crate::surface::MappedSurface;
+use crate::{Shell, ShellError, ShellOptions, choose_placement, replicate, shell_from_cut, uv_bounds};
+
+/// A re-cut of the holes for one set of connector widths.
+struct Recut {
+    widths: Vec<f64>,
+    cut: CutSurface,
+    /// Per tiling vertex: its copies on the mid-surface.
+    sites: Vec<Vec<Vec3>>,
+}
+
+/// A shell that can be rebuilt with other connector widths and wall thicknesses.
+pub struct ShellDesign {
+    surface: MappedSurface,
+    tiling: Tiling,
+    placement: Placement,
+    options: ShellOptions,
+    solid: dualtile_fem::ShellOptions,
+    base: Shell,
+    sites: Vec<Vec<[f64; 3]>>,
+    /// Cells of the base mid-surface's vertices, to find the nearest one fast.
+    grid: VertexGrid,
+    /// The last re-cut: the loop rebuilds with the same widths while it thickens.
+    last: Mutex<Option<Arc<Recut>>>,
+}
+
+impl std::fmt::Debug for ShellDesign {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ShellDesign")
+            .field("placement", &self.placement)
+            .field("connectors", &self.sites.len())
+            .field("vertices", &self.base.mid.vertices.len())
+            .finish_non_exhaustive()
+    }
+}
+
+impl ShellDesign {
+    /// The design at `options`' uniform connector width and wall, placed as [`crate::make_shell`] places it;
+    /// `solid` says how the FEM meshes the wall (layers through it).
+    pub fn new(
+        surface: &MappedSurface,
+        tiling: &Tiling,
+        options: &ShellOptions,
+        solid: dualtile_fem::ShellOptions,
+    ) -> Result<Self, ShellError> {
+        options.validate()?;
+        surface.validate()?;
+        let placement = choose_placement(surface, tiling, options)?;
+        Self::with_placement(surface, tiling, placement, options, solid)
+    }
+
+    /// As [`ShellDesign::new`] with a given placement.
+    pub fn with_placement(
+        surface: &MappedSurface,
+        tiling: &Tiling,
+        placement: Placement,
+        options: &ShellOptions,
+        solid: dualtile_fem::ShellOptions,
+    ) -> Result<Self, ShellError> {
+        options.validate()?;
+        let widths = vec![options.connector_width_mm; tiling.tiling_vertices.len()];
+        let recut = Arc::new(recut(surface, tiling, placement, options, &widths)?);
+        let thickness = vec![options.wall_mm; recut.cut.mesh.vertices.len()];
+        let flat: Vec<Vec3> = recut.sites.iter().flatten().copied().collect();
+        let base = shell_from_cut(surface, &recut.cut, thickness, flat, Some(placement), options)?;
+        let sites = recut.sites.iter().map(|s| s.iter().map(Vec3::to_array).collect()).collect();
+        let grid = VertexGrid::new(&base.mid.vertices, options.cut.edge_mm);
+        Ok(Self {
+            surface: surface.clone(),
+            tiling: tiling.clone(),
+            placement,
+            options: options.clone(),
+            solid,
+            base,
+            sites,
+            grid,
+            last: Mutex::new(Some(recut)),
+        })
+    }
+
+    pub fn placement(&self) -> Placement {
+        self.placement
+    }
+
+    /// The shell at the initial parameters; its mid-surface vertices are the ones thickness is given for.
+    pub fn base(&self) -> &Shell {
+        &self.base
+    }
+
+    /// The printable shell for `params`: holes re-cut with its connector widths, the wall thickened by its
+    /// thickness (mapped to the re-cut mid-surface by nearest initial vertex).
+    pub fn shell(&self, params: &DesignParams) -> Result<Shell, ShellError> {
+        let r = self.recut(params)?;
+        let thickness = self.thickness_on(&r.cut, params);
+        let flat: Vec<Vec3> = r.sites.iter().flatten().copied().collect();
+        shell_from_cut(&self.surface, &r.cut, thickness, flat, Some(self.placement), &self.options)
+    }
+
+    fn check(&self, params: &DesignParams) -> Result<(), ShellError> {
+        let (nw, nt) = (self.sites.len(), self.base.mid.vertices.len());
+        if params.connector_width_mm.len() != nw || params.thickness_mm.len() != nt {
+            return Err(ShellError::Options(format!(
+                "{} connector widths for {nw} tiling vertices, {} thicknesses for {nt} mid-surface vertices",
+                params.connector_width_mm.len(),
+                params.thickness_mm.len()
+            )));
+        }
+        Ok(())
+    }
+
+    fn recut(&self, params: &DesignParams) -> Result<Arc<Recut>, ShellError> {
+        self.check(params)?;
+        let mut last = self.last.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        if let Some(r) = last.as_ref().filter(|r| r.widths == params.connector_width_mm) {
+            return Ok(Arc::clone(r));
+        }
+        let r =
+            Arc::new(recut(&self.surface, &self.tiling, self.placement, &self.options, &params.connector_width_mm)?);
+        *last = Some(Arc::clone(&r));
+        Ok(r)
+    }
+
+    /// For each vertex of a re-cut mid-surface, the initial vertex whose thickness it takes.
+    fn nearest_base(&self, c: &CutSurface) -> Vec<u32> {
+        c.mesh.vertices.iter().map(|&p| self.grid.nearest(&self.base.mid.vertices, p)).collect()
+    }
+
+    fn thickness_on(&self, c: &CutSurface, params: &DesignParams) -> Vec<f64> {
+        self.nearest_base(c).iter().map(|&b| params.thickness_mm[b as usize]).collect()
+    }
+}
+
+/// Fabricates the tiling with `widths` at the placement's scale, turns it by the placement's rotation and cuts it
+/// out of the surface.
+fn recut(
+    surface: &MappedSurface,
+    tiling: &Tiling,
+    placement: Placement,
+    options: &ShellOptions,
+    widths: &[f64],
+) -> Result<Recut, ShellError> {
+    let mut pattern_options = PatternOptions::with_width(options.connector_width_mm).with_widths(widths.to_vec());
+    // fabricate scales the tiling but not the widths, so the widths stay in mm on the surface.
+    pattern_options.scale = placement.scale;
+    let pattern = fabricate(tiling, &pattern_options).map_err(|e| ShellError::Pattern(e.to_string()))?;
+    let turn = DAffine2::from_angle(placement.rotation_deg.to_radians());
+    let hollows = crate::pattern::transform_pattern(&pattern.hollows, turn);
+    let cut = cut(surface, &hollows, &options.cut)?;
+    let window = uv_bounds(surface);
+    let sites = pattern
+        .connectors
+        .iter()
+        .map(|c| {
+            let at: Point = turn.transform_point2(c.position);
+            map_points(surface, &replicate(&[at], hollows.lattice, window), &options.cut)
+        })
+        .collect();
+    Ok(Recut { widths: widths.to_vec(), cut, sites })
+}
+
+impl Design for ShellDesign {
+    fn initial(&self) -> DesignParams {
+        DesignParams {
+            connector_width_mm: vec![self.options.connector_width_mm; self.sites.len()],
+            thickness_mm: self.base.thickness_mm.clone(),
+        }
+    }
+
+    /// A connector with no copy on the surface (all of them fell where no hole is cut) is reported infinitely far
+    /// away, so the loop never widens it.
+    fn connector_positions(&self) -> Vec<[f64; 3]> {
+        self.sites.iter().map(|s| s.first().copied().unwrap_or([f64::INFINITY; 3])).collect()
+    }
+
+    fn connector_sites(&self) -> Vec<Vec<[f64; 3]>> {
+        self.sites.clone()
+    }
+
+    fn vertex_positions(&self) -> Vec<[f64; 3]> {
+        self.base.mid.vertices.iter().map(Vec3::to_array).collect()
+    }
+
+    fn build(&self, params: &DesignParams) -> Result<BuiltDesign, String> {
+        let r = self.recut(params).map_err(|e| e.to_string())?;
+        let nearest = self.nearest_base(&r.cut);
+        let thickness: Vec<f64> = nearest.iter().map(|&b| params.thickness_mm[b as usize]).collect();
+        let surface = SurfaceMesh {
+            positions: r.cut.mesh.vertices.iter().map(Vec3::to_array).collect(),
+            triangles: r.cut.mesh.triangles.clone(),
+        };
+        let solid = extrude_shell(&surface, &thickness, &self.solid).map_err(|e| e.to_string())?;
+        let vertex_of_node = solid.vertex_of_node.iter().map(|&v| nearest[v as usize]).collect();
+        Ok(BuiltDesign { mesh: solid.mesh, vertex_of_node })
+    }
+}
+
+/// A uniform grid of points for nearest-point queries; cells about one re-meshing edge wide.
+#[derive(Debug, Clone)]
+struct VertexGrid {
+    origin: Vec3,
+    cell: f64,
+    dims: [usize; 3],
+    start: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl VertexGrid {
+    fn new(points: &[Vec3], cell: f64) -> Self {
+        let lo = points.iter().fold(Vec3::splat(f64::INFINITY), |m, p| m.min(*p));
+        let hi = points.iter().fold(Vec3::splat(f64::NEG_INFINITY), |m, p| m.max(*p));
+        let extent = (hi - lo).max(Vec3::ZERO);
+        // At most about 64 cells per axis per cube root of the count: enough to keep each query local.
+        let cap = ((points.len() as f64).cbrt() * 4.0).max(1.0);
+        let cell = cell.max(extent.max_element() / cap).max(1e-6);
+        let dims = [extent.x, extent.y, extent.z].map(|e| (e / cell) as usize + 1);
+        let key = |p: Vec3| -> usize {
+            let c = [(p.x - lo.x) / cell, (p.y - lo.y) / cell, (p.z - lo.z) / cell];
+            let i = [0, 1, 2].map(|k| (c[k].max(0.0) as usize).min(dims[k] - 1));
+            (i[2] * dims[1] + i[1]) * dims[0] + i[0]
+        };
+        let cells = dims[0] * dims[1] * dims[2];
+        let mut start = vec![0u32; cells + 1];
+        for p in points {
+            start[key(*p) + 1] += 1;
+        }
+        for i in 0..cells {
+            start[i + 1] += start[i];
+        }
+        let mut fill = start.clone();
+        let mut items = vec![0u32; points.len()];
+        for (i, p) in points.iter().enumerate() {
+            let k = key(*p);
+            items[fill[k] as usize] = i as u32;
+            fill[k] += 1;
+        }
+        Self { origin: lo, cell, dims, start, items }
+    }
+
+    /// The index of the point nearest `p`: rings of cells outwards until the best found is closer than the
+    /// next ring can be.
+    fn nearest(&self, points: &[Vec3], p: Vec3) -> u32 {
+        let c = (p - self.origin) / self.cell;
+        let at = [c.x, c.y, c.z];
+        let centre = [0, 1, 2].map(|k| (at[k].max(0.0) as usize).min(self.dims[k] - 1) as i64);
+        let mut best = (f64::INFINITY, 0u32);
+        let widest = *self.dims.iter().max().unwrap_or(&1) as i64;
+        for ring in 0..=widest {
+            for dz in -ring..=ring {
+                for dy in -ring..=ring {
+                    for dx in -ring..=ring {
+                        if dx.abs().max(dy.abs()).max(dz.abs()) != ring {
+                            continue;
+                        }
+                        let i = [centre[0] + dx, centre[1] + dy, centre[2] + dz];
+                        if (0..3).any(|k| i[k] < 0 || i[k] >= self.dims[k] as i64) {
+                            continue;
+                        }
+                        let key = (i[2] as usize * self.dims[1] + i[1] as usize) * self.dims[0] + i[0] as usize;
+                        for &v in &self.items[self.start[key] as usize..self.start[key + 1] as usize] {
+                            let d = points[v as usize].distance_squared(p);
+                            if d < best.0 {
+                                best = (d, v);
+                            }
+                        }
+                    }
+                }
+            }
+            // Every point not yet seen is at least `ring` cells from p's cell.
+            let reach = ring as f64 * self.cell;
+            if best.0.is_finite() && best.0 <= reach * reach {
+                break;
+            }
+        }
+        best.1
+    }
+}
+
+/// Why [`optimize_shell`] failed.
+#[derive(Debug, thiserror::Error)]
+pub enum OptimizeError {
+    #[error(transparent)]
+    Shell(#[from] ShellError),
+    #[error(transparent)]
+    Fem(#[from] StageError),
+}
+
+impl OptimizeError {
+    /// Whether the input (surface, tiling, load case, material) is at fault rather than the program.
+    pub fn is_user_error(&self) -> bool {
+        match self {
+            Self::Shell(e) => !matches!(e, ShellError::Internal(_)),
+            Self::Fem(e) => e.is_user_error(),
+        }
+    }
+}
+
+/// The optimised shell and the FEM outcome that chose it.
+#[derive(Debug)]
+pub struct Optimized {
+    pub shell: Shell,
+    /// fem.json's content (iteration history, stop reason), the final analysis and parameters.
+    pub outcome: StageOutcome,
+}
+
+impl Optimized {
+    /// Writes the shell's files (shell.stl, shell.3mf, shell.json, shell.png, midsurface.json with the final
+    /// thickness) and the FEM's (fem.json, fem.vtu, stress.png) into `dir`.
+    pub fn write(
+        &self,
+        dir: &std::path::Path,
+        render_px: u32,
+        render: &dualtile_fem::output::RenderOptions,
+    ) -> Result<Vec<std::path::PathBuf>, OptimizeError> {
+        let mut files = self.shell.write(dir, render_px)?;
+        files.extend(stage::write(dir, &self.outcome, None, render)?);
+        Ok(files)
+    }
+}
+
+/// `dualtile shell … --optimize`: the shell as [`crate::make_shell`] lays it out (holes from
+/// `dualtile_pattern::fabricate`), then the FEM loop widens connectors and thickens the wall until the von Mises
+/// stress is below yield / safety factor or a bound is hit (`fem.optimize` is implied).
+pub fn optimize_shell(
+    surface: &MappedSurface,
+    tiling: &Tiling,
+    options: &ShellOptions,
+    case: &LoadCase,
+    material: &Elastic,
+    fem: &StageOptions,
+) -> Result<Optimized, OptimizeError> {
+    let design = ShellDesign::new(surface, tiling, options, fem.shell.clone())?;
+    let mut fem = fem.clone();
+    fem.optimize = true;
+    let outcome = stage::run_design(&design, case, material, &fem)?;
+    let shell = design.shell(&outcome.params)?;
+    Ok(Optimized { shell, outcome })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_grid_finds_the_nearest_point() {
+        let points: Vec<Vec3> = (0..500)
+            .map(|i| {
+                let t = f64::from(i);
+                Vec3::new((t * 0.37).sin() * 20.0, (t * 0.91).cos() * 15.0, (t * 0.13).sin() * 5.0)
+            })
+            .collect();
+        let grid = VertexGrid::new(&points, 2.0);
+        for k in 0..200 {
+            let t = f64::from(k) * 1.7;
+            let q = Vec3::new(t.sin() * 25.0, (t * 1.3).cos() * 18.0, (t * 0.7).sin() * 8.0);
+            let brute = (0..points.len()).min_by(|&a, &b| points[a].distance(q).total_cmp(&points[b].distance(q)));
+            let got = grid.nearest(&points, q) as usize;
+            assert!((points[got].distance(q) - points[brute.unwrap()].distance(q)).abs() < 1e-12, "query {q}");
+        }
+    }
+}
