@@ -1,32 +1,19 @@
 //! `dualtile shell … --optimize` as a user runs it: the shell and the FEM files in one folder, and the load case
 //! checked before any work.
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod support;
 
-fn dualtile(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dualtile")).args(args).env_remove("RUST_LOG").output().expect("dualtile runs")
-}
+use std::path::{Path, PathBuf};
+
+use support::{arg, assert_success, assert_user_error, dualtile, read_json, stdout};
 
 fn tiling() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../slicer/shell/tests/data/camel-dog.tiling.json")
 }
 
-fn shell_args<'a>(tiling: &'a str, out: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
-    let mut args = vec![
-        "shell",
-        "--tiling",
-        tiling,
-        "--primitive",
-        "cylinder:60x40",
-        "--profile",
-        "prusa-mk3s",
-        "--tiles",
-        "12",
-        "--edge",
-        "3",
-        "--out",
-        out,
-    ];
+/// `dualtile shell` of a small lampshade into `out`, then `extra`.
+fn shell_args<'a>(tiling: &'a Path, out: &'a Path, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec!["shell", "--tiling", arg(tiling), "--primitive", "cylinder:60x40", "--profile", "prusa-mk3s"];
+    args.extend_from_slice(&["--tiles", "12", "--edge", "3", "--out", arg(out)]);
     args.extend_from_slice(extra);
     args
 }
@@ -35,15 +22,14 @@ fn shell_args<'a>(tiling: &'a str, out: &'a str, extra: &[&'a str]) -> Vec<&'a s
 fn optimize_writes_the_shell_and_the_fem_report_together() {
     let tmp = tempfile::tempdir().unwrap();
     let (t, out) = (tiling(), tmp.path().join("out"));
-    let (t, o) = (t.to_str().unwrap(), out.to_str().unwrap());
-    let run = dualtile(&shell_args(t, o, &["--optimize", "--fix", "z<=2", "--load", "force=0.5,0,0@z>=38"]));
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
-    let stdout = String::from_utf8_lossy(&run.stdout);
-    assert!(stdout.contains("iteration 0") && stdout.contains("stopped: below the stress limit"), "{stdout}");
+    let run = dualtile(&shell_args(&t, &out, &["--optimize", "--fix", "z<=2", "--load", "force=0.5,0,0@z>=38"]));
+    assert_success(&run);
+    let text = stdout(&run);
+    assert!(text.contains("iteration 0") && text.contains("stopped: below the stress limit"), "{text}");
     for name in ["shell.stl", "shell.3mf", "shell.json", "shell.png", "midsurface.json", "fem.json", "fem.vtu"] {
-        assert!(out.join(name).is_file(), "{name} missing; {stdout}");
+        assert!(out.join(name).is_file(), "{name} missing; {text}");
     }
-    let json: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("fem.json")).unwrap()).unwrap();
+    let json = read_json(&out.join("fem.json"));
     assert!(json["passes"].as_bool().unwrap());
     assert_eq!(json["iterations"][0]["phase"], "initial");
     assert_eq!(json["stop"], "below the stress limit");
@@ -53,13 +39,9 @@ fn optimize_writes_the_shell_and_the_fem_report_together() {
 fn optimize_without_a_load_case_and_fem_flags_without_optimize_are_user_errors() {
     let tmp = tempfile::tempdir().unwrap();
     let (t, out) = (tiling(), tmp.path().join("out"));
-    let (t, o) = (t.to_str().unwrap(), out.to_str().unwrap());
-    let run = dualtile(&shell_args(t, o, &["--optimize", "--fix", "z<=2"]));
-    assert_eq!(run.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&run.stderr);
-    assert!(err.contains("error:") && err.contains("--load"), "{err}");
-    let run = dualtile(&shell_args(t, o, &["--load", "gravity"]));
-    assert_eq!(run.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&run.stderr).contains("--optimize"));
+    let run = dualtile(&shell_args(&t, &out, &["--optimize", "--fix", "z<=2"]));
+    assert_user_error(&run, "--load", &"no --load");
+    let run = dualtile(&shell_args(&t, &out, &["--load", "gravity"]));
+    assert_user_error(&run, "--optimize", &"--load without --optimize");
     assert!(!out.join("shell.stl").exists(), "nothing is written on a user error");
 }

@@ -50,6 +50,12 @@ pub trait Design {
     fn connector_widening_unavailable(&self) -> Option<String> {
         None
     }
+    /// Whether the part the loop settled on is still watertight. Default: the analysed solid's boundary is
+    /// closed and consistently oriented. A design that writes its own printable mesh checks that one instead.
+    fn check_final(&self, params: &DesignParams, built: &BuiltDesign) -> Result<(), String> {
+        let _ = params;
+        built.mesh.check_watertight().map_err(|e| e.to_string())
+    }
 }
 
 /// Options of [`enhance`].

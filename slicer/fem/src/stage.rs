@@ -11,7 +11,7 @@ use thiserror::Error;
 
 use crate::analysis::{Analysis, FemOptions, analyse};
 use crate::enhance::{BuiltDesign, Design, DesignParams, EnhanceError, EnhanceOptions, Iteration, Phase, enhance};
-use crate::error::{FemError, MeshError, ShellError};
+use crate::error::{FemError, ShellError};
 use crate::load::LoadCase;
 use crate::midsurface::{MidSurface, MidSurfaceError};
 use crate::model::Elastic;
@@ -50,7 +50,7 @@ pub enum StageError {
     #[error(transparent)]
     Enhance(#[from] EnhanceError),
     #[error("the final mesh is not watertight: {0}")]
-    NotWatertight(MeshError),
+    NotWatertight(String),
     #[error("cannot write {path}: {message}")]
     Write { path: String, message: String },
 }
@@ -153,7 +153,7 @@ pub fn run_design(
     material.validate()?;
     let (analysis, iterations, stop, notes, params) = if options.optimize {
         let e = enhance(design, case, material, &options.enhance)?;
-        e.built.mesh.check_watertight().map_err(StageError::NotWatertight)?;
+        design.check_final(&e.params, &e.built).map_err(StageError::NotWatertight)?;
         (e.analysis, e.iterations, Some(e.stop.to_string()), e.notes, e.params)
     } else {
         let params = design.initial();

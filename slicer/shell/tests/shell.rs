@@ -2,7 +2,10 @@
 use std::path::Path;
 
 use dualtile_mesh::Mesh;
-use dualtile_shell::{Primitive, Scale, ShellOptions, body_report, make_shell, min_thickness};
+use dualtile_shell::{
+    Primitive, Scale, ShellOptions, body_report, choose_placement, make_shell, min_thickness,
+    shell_with_connector_widths,
+};
 use dualtile_tiling::Tiling;
 
 fn tiling() -> Tiling {
@@ -91,7 +94,7 @@ fn a_period_in_mm_sets_the_scale_and_wraps_exactly() {
     let surface = Primitive::parse("cylinder:60x40").unwrap().surface(4.0);
     let mut options = coarse(1);
     options.scale = Scale::PeriodMm(25.0);
-    let p = dualtile_shell::choose_placement(&surface, &tiling(), &options).unwrap();
+    let p = choose_placement(&surface, &tiling(), &options).unwrap();
     let [a, b] = tiling().lattice();
     let w = a * p.wrap[0] as f64 + b * p.wrap[1] as f64;
     assert!((w.length() * p.scale - std::f64::consts::TAU * 30.0).abs() < 1e-9, "{p:?}");
@@ -99,9 +102,9 @@ fn a_period_in_mm_sets_the_scale_and_wraps_exactly() {
     assert!((period / 25.0 - 1.0).abs() < 0.5, "{period}");
 }
 
-/// The README's sphere at full resolution: `cargo test --release -p dualtile-shell -- --ignored`.
+/// The README's sphere at full resolution: `cargo test --release -p dualtile-shell --test shell -- --ignored`.
 #[test]
-#[ignore = "full-resolution 100 mm sphere; fails today: closed, manifold, right genus, but a 0.13 mm thin spot at a pinch on the wrap seam"]
+#[ignore = "full-resolution 100 mm sphere: about a minute in release on the shared machine"]
 fn the_100_mm_sphere_with_about_150_tiles_is_one_closed_shell() {
     let surface = Primitive::parse("sphere:100").unwrap().surface(2.0);
     let mut options = ShellOptions::default();
@@ -112,4 +115,107 @@ fn the_100_mm_sphere_with_about_150_tiles_is_one_closed_shell() {
     let dir = tempfile::tempdir().unwrap();
     shell.write(dir.path(), 400).unwrap();
     check_written(dir.path(), 1.2, r.tiles_cut, 0);
+}
+
+#[test]
+fn wider_connectors_at_one_tiling_vertex_recut_the_same_placement_with_more_solid() {
+    let surface = Primitive::parse("cylinder:80x60").unwrap().surface(4.0);
+    let tiling = tiling();
+    let options = coarse(30);
+    let placement = choose_placement(&surface, &tiling, &options).unwrap();
+    let n = tiling.tiling_vertices.len();
+    let base = shell_with_connector_widths(&surface, &tiling, placement, &vec![1.5; n], &options).unwrap();
+    // Every connector site is a copy of a tiling vertex, and every tiling vertex has copies on the surface.
+    assert_eq!(base.connectors.len(), base.connector_vertex.len());
+    assert!((0..n).all(|v| base.connector_vertex.contains(&v)), "{:?}", base.connector_vertex);
+    let mut widths = vec![1.5; n];
+    widths[0] = 3.0;
+    let wide = shell_with_connector_widths(&surface, &tiling, placement, &widths, &options).unwrap();
+    assert_eq!(wide.report.placement, Some(placement));
+    assert_eq!(wide.report.tiles_cut, base.report.tiles_cut, "the same holes, only narrower");
+    assert!(
+        wide.report.volume_cm3 > base.report.volume_cm3 + 0.01,
+        "{} vs {}",
+        wide.report.volume_cm3,
+        base.report.volume_cm3
+    );
+    let dir = tempfile::tempdir().unwrap();
+    wide.write(dir.path(), 120).unwrap();
+    check_written(dir.path(), 1.2, wide.report.tiles_cut, 2);
+    let short = shell_with_connector_widths(&surface, &tiling, placement, &widths[1..], &options);
+    assert!(short.unwrap_err().to_string().contains("connector widths"));
+}
+
+#[test]
+fn the_pattern_fabricates_at_every_scale_a_sphere_placement_tries() {
+    // The connector stage once left two pieces of one hollow tile closer than a connector at some scales.
+    for k in 0..20 {
+        let mut options = dualtile_pattern::PatternOptions::with_width(1.5);
+        options.scale = 0.12 + 0.02 * f64::from(k);
+        let pattern = dualtile_pattern::fabricate(&tiling(), &options);
+        assert!(pattern.is_ok(), "scale {}: {:?}", options.scale, pattern.err());
+    }
+}
+
+/// The README's lampshade and a bowl and a vase at the README's resolution (2 mm edges, the prusa-mk3s profile's
+/// 1.2 mm wall and 1.5 mm connectors): genus from the written STL equals the holes cut.
+#[test]
+#[ignore = "full-resolution lampshade, bowl and vase: about half a minute in release on the shared machine"]
+fn the_readme_lampshade_bowl_and_vase_have_a_tunnel_per_hole() {
+    for (spec, tiles, rims) in [("cylinder:80x120", 60, 2), ("bowl:100", 80, 1), ("vase:80x150", 120, 1)] {
+        let surface = Primitive::parse(spec).unwrap().surface(2.0);
+        let mut options = ShellOptions::default();
+        options.scale = Scale::Tiles(tiles);
+        options.connector_width_mm = 1.5;
+        let shell = make_shell(&surface, &tiling(), &options).unwrap();
+        let r = &shell.report;
+        assert!(r.tiles_cut * 10 >= tiles * 7 && r.tiles_cut * 10 <= tiles * 13, "{spec}: {r:?}");
+        assert_eq!(r.boundary_loops, r.tiles_cut + rims, "{spec}");
+        let dir = tempfile::tempdir().unwrap();
+        shell.write(dir.path(), 200).unwrap();
+        check_written(dir.path(), 1.2, r.tiles_cut, rims);
+    }
+}
+
+/// Boundary loops of a mesh as vertex lists.
+fn boundary_loops(mesh: &Mesh) -> Vec<Vec<u32>> {
+    let open = dualtile_shell::thicken::open_edges(mesh);
+    let next: std::collections::HashMap<u32, u32> = open.iter().copied().collect();
+    let mut seen = std::collections::HashSet::new();
+    let mut loops = Vec::new();
+    for &(start, _) in &open {
+        let mut ring = Vec::new();
+        let mut v = start;
+        while seen.insert(v) {
+            ring.push(v);
+            v = next[&v];
+        }
+        if !ring.is_empty() {
+            loops.push(ring);
+        }
+    }
+    loops
+}
+
+#[test]
+fn bridges_between_holes_are_a_connector_wide_on_the_sphere_itself() {
+    // The sphere's map shrinks the plane by r/R away from the equator; without widening, a 1.5 mm connector of the
+    // plane would be 0.8 mm on the surface at the edge of the cut zone.
+    let surface = Primitive::parse("sphere:60").unwrap().surface(4.0);
+    let shell = make_shell(&surface, &tiling(), &coarse(25)).unwrap();
+    let loops = boundary_loops(&shell.mid);
+    assert_eq!(loops.len(), shell.report.tiles_cut);
+    let mut closest = f64::INFINITY;
+    for (i, a) in loops.iter().enumerate() {
+        for b in &loops[i + 1..] {
+            for &p in a {
+                for &q in b {
+                    closest = closest.min(shell.mid.vertices[p as usize].distance(shell.mid.vertices[q as usize]));
+                }
+            }
+        }
+    }
+    // The pattern stage's own tolerance; without the widening this sphere's holes come 1.446 mm apart.
+    let tolerance = dualtile_pattern::tolerance::GAP_TOLERANCE_MM;
+    assert!(closest >= 1.5 - tolerance, "holes {closest:.3} mm apart on the surface");
 }
