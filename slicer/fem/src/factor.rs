@@ -59,6 +59,10 @@ pub struct SolverOptions {
     pub cg_tolerance: f64,
     /// CG steps before falling back to the double-precision factorisation (default 60).
     pub cg_max_iterations: usize,
+    /// [`Precision::Mixed`] is used only for factorisations of at least this many multiply-adds (default 2e10):
+    /// below it the CG steps cost more than single precision saves (bench: 6.9 G, 1.43 s direct against 1.68 s
+    /// mixed; 95 G, 13.9 s against 10.1 s).
+    pub mixed_min_flops: f64,
 }
 
 impl Default for SolverOptions {
@@ -68,6 +72,7 @@ impl Default for SolverOptions {
             precision: Precision::default(),
             cg_tolerance: 1e-10,
             cg_max_iterations: 60,
+            mixed_min_flops: 2e10,
         }
     }
 }
@@ -131,7 +136,7 @@ pub(crate) fn factor_and_solve(k: &Lower<'_>, f: &[f64], options: &SolverOptions
         solve_s: 0.0,
         iterations: 0,
     };
-    if options.precision == Precision::Mixed {
+    if options.precision == Precision::Mixed && factor_flops >= options.mixed_min_flops {
         let t1 = Instant::now();
         // Symmetric Jacobi scaling first: unit diagonal, so single precision's range is spent evenly and the
         // pivot threshold below is relative.

@@ -463,6 +463,8 @@ fn mixed_precision_and_node_ordering_agree_with_the_direct_solve() {
         o.solver.ordering = ordering;
         o.solver.precision = precision;
         o.solver.cg_max_iterations = max_iterations;
+        // This strip is far below the size where mixed precision pays; force it.
+        o.solver.mixed_min_flops = 0.0;
         analyse(&mesh, &case, &m, &o).unwrap()
     };
     let direct = run(Ordering::ScalarAmd, Precision::Double, 60);
