@@ -15,6 +15,7 @@
 //! midsurface.json.
 pub mod check;
 pub mod cut;
+pub mod design;
 pub mod from_model;
 mod model;
 pub mod output;
@@ -32,6 +33,7 @@ use serde::Serialize;
 
 pub use check::{BodyReport, body_report, min_thickness};
 pub use cut::{CutOptions, CutSurface, cut};
+pub use design::{OptimizeError, Optimized, ShellDesign, optimize_shell};
 pub use dualtile_param::ParamOptions;
 pub use from_model::{
     ModelSummary, ModelSurface, make_model_shell, map_model, model_param_options, parse_seam_direction,
@@ -94,7 +96,7 @@ impl Default for ShellOptions {
 }
 
 impl ShellOptions {
-    fn validate(&self) -> Result<(), ShellError> {
+    pub(crate) fn validate(&self) -> Result<(), ShellError> {
         let positive = |name: &str, v: f64, max: f64| {
             if v.is_finite() && v > 0.0 && v <= max {
                 Ok(())

@@ -47,6 +47,8 @@ pub struct ShellArgs {
     /// Also load the profiles in this file or folder.
     #[arg(long = "profiles")]
     pub profiles_dir: Option<PathBuf>,
+    #[command(flatten)]
+    pub fem: super::shell_optimize::OptimizeArgs,
 }
 
 pub fn run(args: &ShellArgs) -> Result<(), Failure> {
@@ -66,7 +68,17 @@ pub fn run(args: &ShellArgs) -> Result<(), Failure> {
     let shell = match (&args.primitive, &args.model) {
         (Some(spec), _) => {
             let surface = Primitive::parse(spec).map_err(Failure::user)?.surface(args.edge);
+            if args.fem.optimize {
+                return super::shell_optimize::run(&args.fem, &set, &surface, &tiling, &options, &args.out);
+            }
             make_shell(&surface, &tiling, &options).map_err(Failure::user)?
+        }
+        (None, Some(path)) if args.fem.optimize => {
+            return Err(Failure::user(format!(
+                "{}: --optimize works on --primitive shells for now (a model's shell is not yet a design the FEM loop \
+                 can re-cut)",
+                path.display()
+            )));
         }
         (None, Some(path)) => {
             let mut param = dualtile_shell::model_param_options();
