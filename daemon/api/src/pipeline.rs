@@ -2,9 +2,7 @@
 //! [`Pipeline`] on a blocking thread; the daemon's is [`Fabrication`], which
 //! is `slicer/pipeline` (the only way the daemon reaches the slicer stages).
 //! Tests plug in their own.
-use std::sync::atomic::AtomicBool;
-
-use dualtile_pipeline::{Control, Inputs, Progress, SpecErrors};
+use dualtile_pipeline::{Cancel, Control, Inputs, Progress, SpecErrors};
 use dualtile_profiles::ProfileSet;
 use dualtile_queue::DesignSpec;
 
@@ -30,7 +28,7 @@ pub struct RunContext<'a> {
     /// artifacts written to it (each atomically).
     pub job_dir: &'a std::path::Path,
     /// Set when the job is cancelled; a stage should stop soon after.
-    pub cancelled: &'a AtomicBool,
+    pub cancelled: &'a Cancel,
     pub progress: &'a (dyn Fn(Progress) + Sync),
 }
 

@@ -3,7 +3,6 @@
 //! can never overtake the start it cancels.
 use std::collections::{BTreeMap, HashMap};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use dualtile_queue::store::Change;
@@ -11,7 +10,7 @@ use dualtile_queue::{Job, JobFilter, JobSpec, JobState, Store, StoreError};
 use tokio::sync::{Notify, Semaphore, broadcast, mpsc, watch};
 
 use crate::events::Event;
-use dualtile_pipeline::Progress;
+use dualtile_pipeline::{Cancel, Progress};
 
 use crate::pipeline::{DesignOutput, PRINT_GCODE, Pipeline, RunContext};
 use crate::printer::{Command, Outcome, PrinterHandle, PrinterState, PrinterStatus, Report};
@@ -66,7 +65,7 @@ pub struct Scheduler {
     computed: mpsc::Receiver<(i64, Result<DesignOutput, String>)>,
     /// Printers we sent `Start` to and have not heard `Finished` from.
     busy: HashMap<String, i64>,
-    cancel_flags: HashMap<i64, Arc<AtomicBool>>,
+    cancel_flags: HashMap<i64, Cancel>,
     progress_written: HashMap<i64, Instant>,
     /// What each ready job asks of a printer, read from its G-code once.
     needs: HashMap<i64, Needs>,
@@ -311,7 +310,7 @@ impl Scheduler {
 
     fn compute(&mut self, job: Job, permit: tokio::sync::OwnedSemaphorePermit) {
         let JobSpec::Design(spec) = job.spec else { return };
-        let cancelled = Arc::new(AtomicBool::new(false));
+        let cancelled = Cancel::new();
         self.cancel_flags.insert(job.id, cancelled.clone());
         let pipeline = self.pipeline.clone();
         let done = self.computed_tx.clone();
@@ -442,7 +441,7 @@ impl Scheduler {
         match notice {
             Notice::Cancelled(id) => {
                 if let Some(flag) = self.cancel_flags.get(&id) {
-                    flag.store(true, Ordering::Relaxed);
+                    flag.cancel();
                 }
                 let printer = self.busy.iter().find(|(_, j)| **j == id).map(|(p, _)| p.clone());
                 if let Some(printer) = printer {
@@ -457,7 +456,7 @@ impl Scheduler {
     async fn shutdown(&mut self) {
         self.shutting_down = true;
         for flag in self.cancel_flags.values() {
-            flag.store(true, Ordering::Relaxed);
+            flag.cancel();
         }
         for printer in self.busy.keys() {
             tracing::warn!(printer, "stopping: cancelling the running print");

@@ -66,6 +66,10 @@ impl PrinterLink for SimLink {
         if !self.delay.is_zero() {
             tokio::time::sleep(self.delay).await;
         }
+        // Dwell as Marlin does (`G4 P<ms>` or `G4 S<s>`): a print can be made to last, to stop it midway.
+        if let Some(dwell) = dwell(line) {
+            tokio::time::sleep(dwell).await;
+        }
         self.follow_heaters(line);
         self.log.push(line);
         Ok(())
@@ -73,5 +77,38 @@ impl PrinterLink for SimLink {
 
     fn temperatures(&self) -> Temperatures {
         self.temperatures
+    }
+}
+
+/// How long a `G4` line dwells; capped at a minute so a typo cannot hang a test.
+fn dwell(line: &str) -> Option<Duration> {
+    let mut words = line.split_whitespace();
+    if !words.next()?.eq_ignore_ascii_case("G4") {
+        return None;
+    }
+    let seconds = words.find_map(|w| {
+        let (letter, value) = w.split_at_checked(1)?;
+        let value = value.parse::<f64>().ok().filter(|v| v.is_finite() && *v >= 0.0)?;
+        match letter {
+            "P" | "p" => Some(value / 1000.0),
+            "S" | "s" => Some(value),
+            _ => None,
+        }
+    })?;
+    Some(Duration::from_secs_f64(seconds.min(60.0)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn g4_dwells_for_its_p_milliseconds_or_s_seconds() {
+        assert_eq!(dwell("G4 P250"), Some(Duration::from_millis(250)));
+        assert_eq!(dwell("g4 S2"), Some(Duration::from_secs(2)));
+        assert_eq!(dwell("G4 S1e9"), Some(Duration::from_secs(60)));
+        assert_eq!(dwell("G4"), None);
+        assert_eq!(dwell("G40 P5"), None);
+        assert_eq!(dwell("G1 X4 P5"), None);
     }
 }

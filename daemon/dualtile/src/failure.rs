@@ -9,6 +9,9 @@ pub enum Failure {
     User(Vec<String>),
     /// Something broke that the user could not have prevented.
     Internal(anyhow::Error),
+    /// Stopped by Ctrl-C (SIGINT) after cleaning up: exit 130, as a shell
+    /// reports a command killed by SIGINT.
+    Interrupted(String),
 }
 
 impl Failure {
@@ -27,6 +30,10 @@ impl Failure {
             Self::Internal(error) => {
                 eprintln!("internal error: {error:#}");
                 ExitCode::from(1)
+            }
+            Self::Interrupted(message) => {
+                eprintln!("interrupted: {message}");
+                ExitCode::from(130)
             }
         }
     }

@@ -5,7 +5,7 @@ use crate::error::FemError;
 use crate::load::LoadCase;
 use crate::mesh::{QualityReport, TetMesh};
 use crate::model::{Discretization, Elastic, ElementOrder, NodalBc};
-use crate::solve::{Solution, SolveStats, solve};
+use crate::solve::{Solution, SolveStats, solve_cancellable};
 
 /// Options of [`analyse`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -16,11 +16,15 @@ pub struct FemOptions {
     /// The part passes when `yield / max von Mises >= required_safety_factor`. Default 1.0: below yield, as in
     /// Liu et al.
     pub required_safety_factor: f64,
+    /// Polled before and during assembly and before the solve (and by [`crate::enhance`] per
+    /// iteration); once set the analysis returns [`FemError::Cancelled`]. Default: never.
+    #[serde(skip)]
+    pub cancel: dualtile_cancel::Cancel,
 }
 
 impl Default for FemOptions {
     fn default() -> Self {
-        Self { order: ElementOrder::Quadratic, required_safety_factor: 1.0 }
+        Self { order: ElementOrder::Quadratic, required_safety_factor: 1.0, cancel: dualtile_cancel::Cancel::never() }
     }
 }
 
@@ -72,9 +76,10 @@ pub fn analyse(
             expected: "it must be positive",
         });
     }
+    options.cancel.check().map_err(|_| FemError::Cancelled)?;
     let disc = Discretization::new(mesh, options.order);
     let bc = NodalBc::resolve(mesh, &disc, case, material)?;
-    let solution = solve(&disc, material, &bc)?;
+    let solution = solve_cancellable(&disc, material, &bc, &options.cancel)?;
     let report = summarise(mesh, &disc, &bc, &solution, material, options);
     Ok(Analysis { disc, bc, solution, report })
 }

@@ -203,6 +203,9 @@ pub fn enhance(
         .collect();
     loop {
         let index = iterations.len();
+        if options.fem.cancel.is_cancelled() {
+            return Err(EnhanceError::Fem { iteration: index, source: FemError::Cancelled });
+        }
         let built = design.build(&params).map_err(|detail| EnhanceError::Build { iteration: index, detail })?;
         let analysis = analyse(&built.mesh, case, material, &options.fem)
             .map_err(|source| EnhanceError::Fem { iteration: index, source })?;

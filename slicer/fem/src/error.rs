@@ -88,4 +88,6 @@ pub enum FemError {
     Solver { detail: String },
     #[error("no load: the case applies no force, so there is nothing to analyse")]
     NoLoad,
+    #[error("the analysis was cancelled")]
+    Cancelled,
 }

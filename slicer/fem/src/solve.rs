@@ -220,10 +220,21 @@ impl Pattern {
 const BATCH: usize = 2048;
 
 /// Solves the linear-elastic problem.
+pub fn solve(disc: &Discretization, material: &Elastic, bc: &NodalBc) -> Result<Solution, FemError> {
+    solve_cancellable(disc, material, bc, &dualtile_cancel::Cancel::never())
+}
+
+/// [`solve`], polling `cancel` per assembly batch and between assembly and factorisation (the
+/// factorisation itself, inside faer, cannot be interrupted).
 // faer's parameter structs (symbolic params, regularisation, Spec) live deep in its module tree; their defaults
 // read better as `Default::default()`.
 #[allow(clippy::default_trait_access)]
-pub fn solve(disc: &Discretization, material: &Elastic, bc: &NodalBc) -> Result<Solution, FemError> {
+pub fn solve_cancellable(
+    disc: &Discretization,
+    material: &Elastic,
+    bc: &NodalBc,
+    cancel: &dualtile_cancel::Cancel,
+) -> Result<Solution, FemError> {
     material.validate()?;
     let t0 = Instant::now();
     let nn = disc.nodes.len();
@@ -271,6 +282,7 @@ pub fn solve(disc: &Discretization, material: &Elastic, bc: &NodalBc) -> Result<
     }
     let mut local = vec![0.0f64; BATCH * dim * dim];
     for start in (0..disc.elements()).step_by(BATCH) {
+        cancel.check().map_err(|_| FemError::Cancelled)?;
         let end = (start + BATCH).min(disc.elements());
         local[..(end - start) * dim * dim].par_chunks_mut(dim * dim).enumerate().for_each(|(i, k)| {
             if let Some((g, v)) = barycentric_gradients(&disc.corner_points(start + i)) {
@@ -302,6 +314,7 @@ pub fn solve(disc: &Discretization, material: &Elastic, bc: &NodalBc) -> Result<
     }
     drop(owned);
     let assembly_s = t0.elapsed().as_secs_f64();
+    cancel.check().map_err(|_| FemError::Cancelled)?;
 
     let n = dofs.count;
     let mut rhs = Mat::<f64>::zeros(n, 1);

@@ -30,11 +30,19 @@ pub struct WriterOptions {
     pub generator: String,
     /// Write `M73 P.. R..` progress at each layer. Default true.
     pub progress: bool,
+    /// Polled per layer and before timing the program; once set, [`write`]
+    /// returns [`WriteError::Cancelled`]. Default: never.
+    pub cancel: dualtile_cancel::Cancel,
 }
 
 impl Default for WriterOptions {
     fn default() -> Self {
-        Self { thumbnails: Vec::new(), generator: format!("dualtile {}", env!("CARGO_PKG_VERSION")), progress: true }
+        Self {
+            thumbnails: Vec::new(),
+            generator: format!("dualtile {}", env!("CARGO_PKG_VERSION")),
+            progress: true,
+            cancel: dualtile_cancel::Cancel::never(),
+        }
     }
 }
 
@@ -54,6 +62,8 @@ pub enum WriteError {
     Placeholder { template: &'static str, name: String },
     #[error("the plan has no layers")]
     EmptyPlan,
+    #[error("writing the G-code was cancelled")]
+    Cancelled,
 }
 
 /// Writes the plan as G-code for the printer with the filament.
@@ -79,6 +89,7 @@ pub fn write(
     body.fan = Some(0);
     let mut layer_starts = Vec::with_capacity(plan.layers.len());
     for layer in &plan.layers {
+        options.cancel.check().map_err(|_| WriteError::Cancelled)?;
         layer_starts.push(lines.len());
         body.layer(layer, &mut lines);
     }
@@ -86,7 +97,9 @@ pub fn write(
     lines.extend(end.lines().map(str::to_owned));
 
     let parsed = parse(&lines.join("\n"));
+    options.cancel.check().map_err(|_| WriteError::Cancelled)?;
     let timing = estimate(&parsed, &printer.machine_limits);
+    options.cancel.check().map_err(|_| WriteError::Cancelled)?;
     let total = timing.total_s;
     let filament_mm = body.filament_mm;
     let filament_cm3 = filament_mm * filament_area(printer) / 1000.0;

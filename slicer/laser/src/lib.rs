@@ -60,6 +60,9 @@ pub struct LaserOptions {
     /// Stroke width of the paths in cut.svg (mm): a hairline. Default 0.025 mm
     /// (0.001 in, what Epilog/Trotec drivers and LightBurn take as a vector cut).
     pub hairline_mm: f64,
+    /// Polled between the planning steps; once set, [`LaserJob::plan`] returns
+    /// [`LaserError::Cancelled`]. Default: never.
+    pub cancel: dualtile_cancel::Cancel,
 }
 
 impl Default for LaserOptions {
@@ -72,6 +75,7 @@ impl Default for LaserOptions {
             scale: 1.0,
             colors: None,
             hairline_mm: 0.025,
+            cancel: dualtile_cancel::Cancel::never(),
         }
     }
 }
@@ -129,6 +133,8 @@ pub enum LaserError {
     TooManyTiles { count: usize, max: usize },
     #[error("the tiling is not a checkerboard of four-cornered tiles near ({x:.3}, {y:.3}) mm: {why}")]
     NotCheckerboard { x: f64, y: f64, why: &'static str },
+    #[error("laser planning was cancelled")]
+    Cancelled,
 }
 
 /// Everything the files are made from.
@@ -199,9 +205,14 @@ impl LaserJob {
             return Err(LaserError::KerfTooWide { kerf, bridge });
         }
         let frame = options.frame_mm.max(bridge);
+        let cancelled = |_| LaserError::Cancelled;
+        options.cancel.check().map_err(cancelled)?;
         let layout = design::Design::new(tiling, options.scale, [w, h], frame, kerf, bridge)?;
+        options.cancel.check().map_err(cancelled)?;
         let paths = paths::cut_paths(&layout.solid_nominal, [w, h], kerf);
+        options.cancel.check().map_err(cancelled)?;
         let ordered = paths::order(paths);
+        options.cancel.check().map_err(cancelled)?;
         let cut_length_mm: f64 = ordered.iter().map(CutPath::length).sum();
         let travel_length_mm = paths::travel_length(&ordered);
         let passes = f64::from(settings.cut.passes);

@@ -30,7 +30,7 @@ use dualtile_profiles::{Material, Named, Printer, ProfileSet};
 pub use inspect::{Extent, gcode_extent};
 pub use options::StageOptions;
 pub use out::OutDir;
-pub use progress::{Control, Progress, Stage, Tracker};
+pub use progress::{Cancel, Control, Progress, Stage, Tracker};
 pub use report::{PrintSummary, Report, SlaSummary, StageTime, TilingSummary};
 pub use spec::{DesignSpec, FieldError, JobSpec, PrintSpec, SpecErrors, Target, TargetKind};
 
@@ -186,6 +186,11 @@ fn execute(
     })? + "\n";
     out.write(REPORT_JSON, json.as_bytes())?;
     report.artifacts.push(REPORT_JSON.to_owned());
+    // Cancelled at the last moment: still nothing published.
+    if control.cancel.is_cancelled() {
+        return Err(PipelineError::Cancelled(report.stages.last().map_or(Stage::Tiling, |s| s.stage)));
+    }
+    out.publish()?;
     Ok(report)
 }
 

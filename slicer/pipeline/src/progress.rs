@@ -2,8 +2,9 @@
 //! advance (from the target and the profile), so every report carries both
 //! the fraction of its own stage and of the whole run.
 use std::fmt;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
+
+pub use dualtile_cancel::Cancel;
 
 use serde::{Deserialize, Serialize};
 
@@ -69,8 +70,9 @@ pub struct Progress {
 pub struct Control<'a> {
     /// Called at least at the start (0) and end (1) of every stage.
     pub progress: &'a (dyn Fn(Progress) + Sync),
-    /// Set by the caller to stop the run; checked between stages.
-    pub cancel: &'a AtomicBool,
+    /// Set by the caller to stop the run; checked between stages and, handed
+    /// to the stage crates in their options, inside the long ones.
+    pub cancel: &'a Cancel,
 }
 
 impl fmt::Debug for Control<'_> {
@@ -80,7 +82,7 @@ impl fmt::Debug for Control<'_> {
 }
 
 impl<'a> Control<'a> {
-    pub fn new(progress: &'a (dyn Fn(Progress) + Sync), cancel: &'a AtomicBool) -> Self {
+    pub fn new(progress: &'a (dyn Fn(Progress) + Sync), cancel: &'a Cancel) -> Self {
         Self { progress, cancel }
     }
 }
@@ -114,7 +116,7 @@ impl<'a> Tracker<'a> {
     /// Start `stage`, unless the run was cancelled.
     pub fn begin(&mut self, stage: Stage) -> Result<(), crate::PipelineError> {
         self.finish();
-        if self.control.cancel.load(Ordering::Relaxed) {
+        if self.control.cancel.is_cancelled() {
             return Err(crate::PipelineError::Cancelled(stage));
         }
         tracing::debug!(stage = %stage, "stage");
@@ -140,7 +142,22 @@ impl<'a> Tracker<'a> {
     }
 
     pub fn cancelled(&self) -> bool {
-        self.control.cancel.load(Ordering::Relaxed)
+        self.control.cancel.is_cancelled()
+    }
+
+    /// The run's token, for a stage's options.
+    pub fn cancel(&self) -> Cancel {
+        self.control.cancel.clone()
+    }
+
+    /// The stage running now (the first of the plan before any has begun).
+    pub fn stage(&self) -> Stage {
+        self.current.map(|(s, _)| s).or_else(|| self.plan.first().copied()).unwrap_or(Stage::Tiling)
+    }
+
+    /// `Err(Cancelled)` for the current stage once the run is cancelled.
+    pub fn check(&self) -> Result<(), crate::PipelineError> {
+        if self.cancelled() { Err(crate::PipelineError::Cancelled(self.stage())) } else { Ok(()) }
     }
 
     fn report(&self, stage: Stage, fraction: f64) {

@@ -45,8 +45,14 @@ pub fn tiling(
     run: &mut Tracker<'_>,
 ) -> Result<(Tiling, TilingSummary, Vec<String>), PipelineError> {
     run.begin(Stage::Tiling)?;
+    let mut options = options.clone();
+    options.cancel = run.cancel();
+    let options = &options;
     let s1 = load_shape("shapes[0]", &shapes[0], files)?;
     let search = |e: SearchError| {
+        if e == SearchError::Cancelled {
+            return PipelineError::Cancelled(Stage::Tiling);
+        }
         let input = matches!(e, SearchError::BadOption { .. } | SearchError::NoValidScheme { .. });
         let message = e.to_string();
         if input {
@@ -101,7 +107,11 @@ pub fn fdm(
     run: &mut Tracker<'_>,
 ) -> Result<(PrintSummary, Vec<String>), PipelineError> {
     run.begin(Stage::Slice)?;
+    let mut options = options.clone();
+    options.cancel = run.cancel();
+    let options = &options;
     let slice_err = |e: SliceError| match e {
+        SliceError::Cancelled => PipelineError::Cancelled(Stage::Slice),
         SliceError::EmptyMesh | SliceError::NothingToPrint | SliceError::DoesNotFit { .. } => {
             PipelineError::Input { stage: Stage::Slice, field: "target".into(), message: e.to_string() }
         }
@@ -113,14 +123,20 @@ pub fn fdm(
     run.begin(Stage::Gcode)?;
     let stage = |message: String| PipelineError::Stage { stage: Stage::Gcode, message };
     let mut writer = WriterOptions::default();
+    writer.cancel = run.cancel();
     for (width, height) in [(16, 16), (220, 124)] {
         let png = preview::thumbnail_png(&sliced.plan, width, height).map_err(|e| stage(e.to_string()))?;
         writer.thumbnails.push(Thumbnail { width, height, png });
     }
-    let gcode = dualtile_gcode::write(&sliced.plan, printer, filament, &writer).map_err(|e| stage(e.to_string()))?;
+    let gcode = dualtile_gcode::write(&sliced.plan, printer, filament, &writer).map_err(|e| match e {
+        dualtile_gcode::WriteError::Cancelled => PipelineError::Cancelled(Stage::Gcode),
+        other => stage(other.to_string()),
+    })?;
+    run.check()?;
     run.at(0.6);
     let layers_png = preview::layers_png(&sliced.plan, &preview::chosen_layers(&sliced.plan), 400)
         .map_err(|e| stage(e.to_string()))?;
+    run.check()?;
     out.write(PRINT_GCODE, gcode.text.as_bytes())?;
     out.write(LAYERS_PNG, &layers_png)?;
     let summary = PrintSummary {
@@ -153,11 +169,10 @@ pub fn sla(
     };
     let plan = dualtile_sla::plan(mesh, printer, options).map_err(sla_err)?;
     run.at(0.3);
-    if run.cancelled() {
-        return Err(PipelineError::Cancelled(Stage::Sla));
-    }
+    run.check()?;
     let layers = dualtile_sla::render(&plan).map_err(sla_err)?;
     run.at(0.8);
+    run.check()?;
     let mut stats = None;
     out.write_with(SLA_ARCHIVE, |w| {
         stats = Some(write_sl1(w, &plan, &layers, printer, resin, meta).map_err(sla_err)?);

@@ -79,6 +79,7 @@ pub fn panel(
         field: "shapes".into(),
         message: e.to_string(),
     })?;
+    run.check()?;
     run.begin(Stage::Panel)?;
     let [width, height] = spec.target.size_mm.unwrap_or([150.0, 100.0]);
     let outline = match job.options.panel.outline {
@@ -94,6 +95,7 @@ pub fn panel(
         field: "target.size_mm".into(),
         message: e.to_string(),
     })?;
+    run.check()?;
     let files = job.out.write_dir(|dir| panel.write(dir).map_err(|e| PipelineError::io(dir, e)))?;
     report.artifacts.extend(files);
     make(spec, &panel.mesh, job, &mut report, run)?;
@@ -120,11 +122,16 @@ pub fn laser(
         ));
     };
     let [width, height] = spec.target.size_mm.unwrap_or([300.0, 200.0]);
-    let options = dualtile_laser::LaserOptions::default()
+    let mut options = dualtile_laser::LaserOptions::default()
         .with_sheet(width, height)
         .with_scale(job.options.pattern.scale.unwrap_or(1.0));
-    let sheet_job = dualtile_laser::LaserJob::plan(&tiling, cutter, &spec.material, sheet, &options)
-        .map_err(|e| input("target.size_mm", e.to_string()))?;
+    options.cancel = run.cancel();
+    let sheet_job =
+        dualtile_laser::LaserJob::plan(&tiling, cutter, &spec.material, sheet, &options).map_err(|e| match e {
+            dualtile_laser::LaserError::Cancelled => PipelineError::Cancelled(Stage::Laser),
+            other => input("target.size_mm", other.to_string()),
+        })?;
+    run.check()?;
     let files = job.out.write_dir(|dir| sheet_job.write(dir).map_err(|e| PipelineError::io(dir, e)))?;
     report.artifacts.extend(files);
     let figures = sheet_job.report();

@@ -1,10 +1,11 @@
 //! Job specs through the pipeline: files written, read back by their own
 //! readers, progress in order, cancellation, and refusals by field.
 use std::sync::Mutex;
-use std::sync::atomic::AtomicBool;
 
 use dualtile_mesh::{Vec3, shapes};
-use dualtile_pipeline::{Control, DesignSpec, Inputs, JobSpec, PipelineError, Progress, Stage, TargetKind, targets};
+use dualtile_pipeline::{
+    Cancel, Control, DesignSpec, Inputs, JobSpec, PipelineError, Progress, Stage, TargetKind, targets,
+};
 use dualtile_profiles::ProfileSet;
 
 fn design(text: &str) -> DesignSpec {
@@ -40,7 +41,7 @@ fn a_tiling_job_writes_readable_files_a_report_and_reports_progress_in_order() {
     let spec = design(TILING);
     let seen = Mutex::new(Vec::<Progress>::new());
     let record = |p: Progress| seen.lock().unwrap().push(p);
-    let cancel = AtomicBool::new(false);
+    let cancel = Cancel::never();
     let inputs = Inputs { files: out.path(), profiles: &profiles };
     let report = dualtile_pipeline::run(&spec, &inputs, out.path(), Control::new(&record, &cancel)).unwrap();
 
@@ -69,7 +70,8 @@ fn a_tiling_job_writes_readable_files_a_report_and_reports_progress_in_order() {
 fn a_cancelled_run_stops_before_its_stage_and_writes_nothing() {
     let profiles = ProfileSet::builtin().unwrap();
     let out = tempfile::tempdir().unwrap();
-    let cancel = AtomicBool::new(true);
+    let cancel = Cancel::new();
+    cancel.cancel();
     let inputs = Inputs { files: out.path(), profiles: &profiles };
     let err = dualtile_pipeline::run(&design(TILING), &inputs, out.path(), Control::new(&|_| {}, &cancel)).unwrap_err();
     assert!(matches!(err, PipelineError::Cancelled(Stage::Tiling)), "{err}");
@@ -101,12 +103,12 @@ fn an_uploaded_shape_file_is_read_from_the_jobs_folder() {
     let inputs = Inputs { files: dir.path(), profiles: &profiles };
     let out = dir.path().join("out");
     let report =
-        dualtile_pipeline::run(&design(&text), &inputs, &out, Control::new(&|_| {}, &AtomicBool::new(false))).unwrap();
+        dualtile_pipeline::run(&design(&text), &inputs, &out, Control::new(&|_| {}, &Cancel::never())).unwrap();
     assert_eq!(report.tiling.unwrap().primary, "plus");
 
     let missing = TILING.replace(r#"["camel", "dog"]"#, r#"["file:nope.svg", "dog"]"#);
-    let err = dualtile_pipeline::run(&design(&missing), &inputs, &out, Control::new(&|_| {}, &AtomicBool::new(false)))
-        .unwrap_err();
+    let err =
+        dualtile_pipeline::run(&design(&missing), &inputs, &out, Control::new(&|_| {}, &Cancel::never())).unwrap_err();
     assert!(matches!(&err, PipelineError::Input { field, .. } if field == "shapes[0]"), "{err}");
     assert!(err.is_input());
 }
@@ -164,8 +166,8 @@ fn a_target_without_its_stages_fails_validation_naming_the_target() {
         assert_eq!(fields(&errors), ["target.kind"], "{errors}");
         let out = tempfile::tempdir().unwrap();
         let inputs = Inputs { files: out.path(), profiles: &profiles };
-        let err = dualtile_pipeline::run(&spec, &inputs, out.path(), Control::new(&|_| {}, &AtomicBool::new(false)))
-            .unwrap_err();
+        let err =
+            dualtile_pipeline::run(&spec, &inputs, out.path(), Control::new(&|_| {}, &Cancel::never())).unwrap_err();
         assert!(matches!(err, PipelineError::Spec(_)), "{err}");
         assert_eq!(std::fs::read_dir(out.path()).unwrap().count(), 0, "nothing written for {kind}");
     }
@@ -190,14 +192,9 @@ fn a_mesh_becomes_gcode_with_its_estimates_on_an_fdm_profile() {
             s.push(p.stage);
         }
     };
-    let report = dualtile_pipeline::run_mesh(
-        &spec,
-        &plate(),
-        &inputs,
-        out.path(),
-        Control::new(&record, &AtomicBool::new(false)),
-    )
-    .unwrap();
+    let report =
+        dualtile_pipeline::run_mesh(&spec, &plate(), &inputs, out.path(), Control::new(&record, &Cancel::never()))
+            .unwrap();
     assert_eq!(stages.into_inner().unwrap(), [Stage::Slice, Stage::Gcode]);
     assert_eq!(report.artifacts, ["print.gcode", "layers.png", "report.json"]);
     let print = report.print.as_ref().unwrap();
@@ -230,7 +227,7 @@ fn a_mesh_too_large_for_the_bed_is_the_users_problem() {
         &huge,
         &inputs,
         out.path(),
-        Control::new(&|_| {}, &AtomicBool::new(false)),
+        Control::new(&|_| {}, &Cancel::never()),
     )
     .unwrap_err();
     assert!(matches!(err, PipelineError::Input { stage: Stage::Slice, .. }), "{err}");
@@ -250,7 +247,7 @@ fn a_mesh_becomes_an_sl1_archive_on_an_sla_profile() {
         &small,
         &inputs,
         out.path(),
-        Control::new(&|_| {}, &AtomicBool::new(false)),
+        Control::new(&|_| {}, &Cancel::never()),
     )
     .unwrap();
     assert_eq!(report.artifacts, ["part.sl1", "part-preview.png", "report.json"]);
@@ -284,8 +281,7 @@ scale = 0.5
     let stages = dualtile_pipeline::plan(&spec, &profiles).unwrap();
     assert_eq!(stages, [Stage::Tiling, Stage::Laser]);
     let inputs = Inputs { files: out.path(), profiles: &profiles };
-    let report =
-        dualtile_pipeline::run(&spec, &inputs, out.path(), Control::new(&|_| {}, &AtomicBool::new(false))).unwrap();
+    let report = dualtile_pipeline::run(&spec, &inputs, out.path(), Control::new(&|_| {}, &Cancel::never())).unwrap();
     for name in ["cut.svg", "cut.dxf", "laser.json", "preview.png", "report.json"] {
         assert!(report.artifacts.iter().any(|a| a == name), "{name} missing from {:?}", report.artifacts);
     }

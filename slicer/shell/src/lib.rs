@@ -58,6 +58,8 @@ pub enum ShellError {
     Io { path: String, source: std::io::Error },
     #[error("internal: {0}")]
     Internal(String),
+    #[error("the shell stage was cancelled")]
+    Cancelled,
 }
 
 /// Options of [`make_shell`].
@@ -73,6 +75,10 @@ pub struct ShellOptions {
     pub cut: CutOptions,
     /// Side of each view in shell.png (px). Default 400.
     pub render_px: u32,
+    /// Polled between placement, cut and thickening; once set, the shell stage returns
+    /// [`ShellError::Cancelled`]. Default: never.
+    #[serde(skip)]
+    pub cancel: dualtile_cancel::Cancel,
 }
 
 impl Default for ShellOptions {
@@ -83,6 +89,7 @@ impl Default for ShellOptions {
             scale: Scale::Tiles(150),
             cut: CutOptions::default(),
             render_px: 400,
+            cancel: dualtile_cancel::Cancel::never(),
         }
     }
 }
@@ -127,6 +134,7 @@ pub fn make_shell(surface: &MappedSurface, tiling: &Tiling, options: &ShellOptio
     options.validate()?;
     surface.validate()?;
     let placement = choose_placement(surface, tiling, options)?;
+    options.cancel.check().map_err(|_| ShellError::Cancelled)?;
     let transform = placement.transform();
     let pattern = pattern::hollow_islands(tiling, transform, options.connector_width_mm)?;
     let sites = replicate(&pattern::connector_sites(tiling, transform), pattern.lattice, uv_bounds(surface));
@@ -143,7 +151,9 @@ pub fn shell_from_pattern(
     options: &ShellOptions,
 ) -> Result<Shell, ShellError> {
     options.validate()?;
+    options.cancel.check().map_err(|_| ShellError::Cancelled)?;
     let cut = cut(surface, pattern, &options.cut)?;
+    options.cancel.check().map_err(|_| ShellError::Cancelled)?;
     let thickness = vec![options.wall_mm; cut.mesh.vertices.len()];
     let thick = thicken(&cut.mesh, &thickness)?;
     let connectors = cut::map_points(surface, connector_sites, &options.cut);

@@ -67,6 +67,9 @@ pub struct SliceOptions {
     /// at the profiles' travel speeds, and going round a round hole costs
     /// π/2 its width, which stays allowed.
     pub max_detour_ratio: f64,
+    /// Polled between the slicer's passes and per layer inside them; once
+    /// set, [`slice`] returns [`SliceError::Cancelled`]. Default: never.
+    pub cancel: dualtile_cancel::Cancel,
 }
 
 impl Default for SliceOptions {
@@ -79,6 +82,7 @@ impl Default for SliceOptions {
             weld_tolerance_mm: 1.0e-3,
             avoid_crossing_perimeters: true,
             max_detour_ratio: 2.0,
+            cancel: dualtile_cancel::Cancel::never(),
         }
     }
 }
@@ -97,6 +101,8 @@ pub enum SliceError {
     DoesNotFit { x: f64, y: f64, z: f64, bed_x: f64, bed_y: f64, bed_z: f64, detail: String },
     #[error("invalid option {field}: {message}")]
     Option { field: &'static str, message: String },
+    #[error("slicing was cancelled")]
+    Cancelled,
 }
 
 /// The slicer's result: the stack, its classified regions and the move plan.
@@ -199,6 +205,8 @@ pub fn slice(
             "section chains left open (mesh holes wider than close_gaps_mm); those outlines are dropped"
         );
     }
+    let cancelled = |_| SliceError::Cancelled;
+    options.cancel.check().map_err(cancelled)?;
     if stack.layers.iter().all(|l| l.region.is_empty()) {
         return Err(SliceError::NothingToPrint);
     }
@@ -206,9 +214,11 @@ pub fn slice(
         let _span = tracing::info_span!("classify regions").entered();
         regions::classify(&stack, &config)
     };
+    options.cancel.check().map_err(cancelled)?;
     let plan = {
         let _span = tracing::info_span!("plan moves").entered();
         toolpath::plan(&stack, &regions, &config)
     };
+    options.cancel.check().map_err(cancelled)?;
     Ok(SlicedPrint { stack, regions, plan })
 }

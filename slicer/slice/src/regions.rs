@@ -46,6 +46,10 @@ pub fn classify(stack: &LayerStack, config: &Config) -> Vec<LayerRegions> {
     let mut out: Vec<LayerRegions> = layers
         .par_iter()
         .map(|layer| {
+            // Cancelled: the rest stay empty; `slice` then returns Cancelled.
+            if config.options.cancel.is_cancelled() {
+                return LayerRegions { islands: Vec::new(), support: SupportLayer::default() };
+            }
             let i = layer.index as isize;
             let s = config.spacing(layer.height_mm);
             let above = region_at(i + 1);
@@ -97,6 +101,9 @@ pub fn classify(stack: &LayerStack, config: &Config) -> Vec<LayerRegions> {
             LayerRegions { islands, support: SupportLayer::default() }
         })
         .collect();
+    if config.options.cancel.is_cancelled() {
+        return out;
+    }
     let supports = support::generate(stack, &out, config);
     for (layer, support) in out.iter_mut().zip(supports) {
         layer.support = support;

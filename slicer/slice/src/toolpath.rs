@@ -41,7 +41,14 @@ pub fn plan(stack: &LayerStack, regions: &[LayerRegions], config: &Config) -> Mo
         .layers
         .par_iter()
         .zip(regions.par_iter())
-        .map(|(layer, classified)| plan_layer(layer, classified, config, start))
+        .map(|(layer, classified)| {
+            // Cancelled: the rest are left empty; `slice` then returns Cancelled.
+            if config.options.cancel.is_cancelled() {
+                LayerPlan { index: layer.index, z_mm: layer.z_mm, height_mm: layer.height_mm, steps: Vec::new() }
+            } else {
+                plan_layer(layer, classified, config, start)
+            }
+        })
         .collect();
     MovePlan { layers }
 }

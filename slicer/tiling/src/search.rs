@@ -5,6 +5,8 @@ use dualtile_geom::{Point, Polygon};
 use rayon::prelude::*;
 use serde::Serialize;
 
+use dualtile_cancel::Cancel;
+
 use crate::candidates::candidate_vertices;
 use crate::morph::{Coupled, MorphOptions, morph, polish};
 use crate::rules::{Layout, Rule, nearest_parallelogram, pin_arcs, split_arcs};
@@ -49,6 +51,9 @@ pub struct SearchOptions {
     /// ([`polish`]) and are ranked again (default 4). In `suggest`, 0 also
     /// leaves the refined shapes unpolished.
     pub polish: usize,
+    /// Polled per scheme and per morph; once set, the search returns
+    /// [`SearchError::Cancelled`] (default: never).
+    pub cancel: Cancel,
 }
 
 impl Default for SearchOptions {
@@ -65,6 +70,7 @@ impl Default for SearchOptions {
             mirror: true,
             morph: MorphOptions::default(),
             polish: 4,
+            cancel: Cancel::never(),
         }
     }
 }
@@ -81,6 +87,8 @@ pub enum SearchError {
     NoValidScheme { shape: String, rules: String },
     #[error("no library shape could be coupled with `{shape}`")]
     NoSuggestion { shape: String },
+    #[error("the tiling search was cancelled")]
+    Cancelled,
 }
 
 impl SearchOptions {
@@ -190,7 +198,16 @@ pub fn schemes(s1: &Shape, options: &SearchOptions) -> Vec<Scheme> {
     let match_n = options.morph.match_points;
     jobs.par_iter()
         .filter(|&&(idx, rule, spike)| {
-            build(&coarse, idx.map(to_coarse), rule, spike, coarse_window, options.parallelogram_tolerance * diag)
+            // Cancelled: every remaining choice is dropped at once.
+            !options.cancel.is_cancelled()
+                && build(
+                    &coarse,
+                    idx.map(to_coarse),
+                    rule,
+                    spike,
+                    coarse_window,
+                    options.parallelogram_tolerance * diag,
+                )
                 .is_some()
         })
         .filter_map(|&(idx, rule, spike)| {
@@ -276,6 +293,9 @@ fn finish(
     let mut done: Vec<(usize, Candidate)> = picks
         .par_iter()
         .filter_map(|&(cost, i)| {
+            if options.cancel.is_cancelled() {
+                return None;
+            }
             let scheme = &schemes[i];
             let coupled = morph(&scheme.layout, &scheme.arcs, s1, s2, &options.morph)?;
             Some((i, Candidate { scheme: scheme.clone(), coupled, match_cost: cost, mirrored: false }))
@@ -304,6 +324,7 @@ fn rule_names(rules: &[Rule]) -> String {
 pub fn tile(s1: &Shape, s2: &Shape, top_k: usize, options: &SearchOptions) -> Result<Vec<Candidate>, SearchError> {
     options.validate()?;
     let all = schemes(s1, options);
+    options.cancel.check().map_err(|_| SearchError::Cancelled)?;
     let no_scheme = || SearchError::NoValidScheme { shape: s1.name.clone(), rules: rule_names(&options.rules) };
     if all.is_empty() {
         return Err(no_scheme());
@@ -316,9 +337,15 @@ pub fn tile(s1: &Shape, s2: &Shape, top_k: usize, options: &SearchOptions) -> Re
         done.extend(finish(&all, &picks, s1, &s2, options).into_iter().map(|c| Candidate { mirrored, ..c }));
     }
     // Stable: ties keep the unmirrored, lower-index scheme first.
+    options.cancel.check().map_err(|_| SearchError::Cancelled)?;
     done.sort_by(|a, b| a.coupled.energy.total_cmp(&b.coupled.energy));
     let polished = if options.polish == 0 { 0 } else { options.polish.max(top_k).min(done.len()) };
-    done[..polished].par_iter_mut().for_each(|c| polish(&mut c.coupled, &options.morph));
+    done[..polished].par_iter_mut().for_each(|c| {
+        if !options.cancel.is_cancelled() {
+            polish(&mut c.coupled, &options.morph);
+        }
+    });
+    options.cancel.check().map_err(|_| SearchError::Cancelled)?;
     done.sort_by(|a, b| a.coupled.energy.total_cmp(&b.coupled.energy));
     if done.is_empty() {
         return Err(no_scheme());
@@ -362,6 +389,7 @@ pub fn suggest(
 ) -> Result<Vec<Suggestion>, SearchError> {
     options.validate()?;
     let all = schemes(s1, options);
+    options.cancel.check().map_err(|_| SearchError::Cancelled)?;
     if all.is_empty() {
         return Err(SearchError::NoValidScheme { shape: s1.name.clone(), rules: rule_names(&options.rules) });
     }
@@ -391,6 +419,7 @@ pub fn suggest(
             Some((li, Suggestion { shape: s2.clone(), energy: best.coupled.energy, best }))
         })
         .collect();
+    options.cancel.check().map_err(|_| SearchError::Cancelled)?;
     if ranked.is_empty() {
         return Err(SearchError::NoSuggestion { shape: s1.name.clone() });
     }
@@ -409,6 +438,7 @@ pub fn suggest(
             }
         }
     }
+    options.cancel.check().map_err(|_| SearchError::Cancelled)?;
     ranked[..refine].sort_by(order);
     Ok(ranked.into_iter().map(|(_, s)| s).collect())
 }

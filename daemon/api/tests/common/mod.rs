@@ -57,9 +57,21 @@ impl Daemon {
         pipeline: Arc<dyn Pipeline>,
         prepare: impl FnOnce(&Path),
     ) -> Self {
+        Self::start_configured(printers, pipeline, prepare, |_| {}).await
+    }
+
+    /// [`Daemon::start_with`], with `configure` changing the options last (the worker count, say).
+    pub async fn start_configured(
+        printers: Vec<PrinterConfig>,
+        pipeline: Arc<dyn Pipeline>,
+        prepare: impl FnOnce(&Path),
+        configure: impl FnOnce(&mut Options),
+    ) -> Self {
         let data = tempfile::tempdir().unwrap();
         prepare(data.path());
-        let running = dualtile_api::start(options(data.path(), printers), pipeline).await.unwrap();
+        let mut options = options(data.path(), printers);
+        configure(&mut options);
+        let running = dualtile_api::start(options, pipeline).await.unwrap();
         let base = format!("http://{}", running.addr);
         Self { running: Some(running), base, http: reqwest::Client::new(), data }
     }

@@ -7,13 +7,12 @@
 use std::io::IsTerminal as _;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
-use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
 use anyhow::Context as _;
 use dualtile_api::printer::{self, Command, Outcome, PrinterSetup, Report as PrinterReport};
 use dualtile_api::sim::SimLink;
-use dualtile_pipeline::{Control, DesignSpec, Inputs, Progress, Report, Stage};
+use dualtile_pipeline::{Cancel, Control, DesignSpec, Inputs, PipelineError, Progress, Report, Stage};
 use dualtile_profiles::ProfileSet;
 use dualtile_queue::JobSpec;
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -49,13 +48,19 @@ fn design(job: &Path, spec: &DesignSpec, folder: &Path, out: &Path) -> Result<()
     let profiles = ProfileSet::builtin().map_err(Failure::user)?;
     let stages = dualtile_pipeline::plan(spec, &profiles).map_err(|e| Failure::user(prefixed(job, &e.to_string())))?;
     let bars = StageBars::new(&stages);
-    let cancel = AtomicBool::new(false);
+    let cancel = Cancel::new();
     let progress = |p: Progress| bars.update(p);
     let inputs = Inputs { files: folder, profiles: &profiles };
+    let watch = interrupt::Watch::start(cancel.clone())?;
     let result = dualtile_pipeline::run(spec, &inputs, out, Control::new(&progress, &cancel));
+    drop(watch);
     bars.finish();
-    let report = result.map_err(|e| {
-        if e.is_input() { Failure::user(e) } else { Failure::Internal(anyhow::Error::new(e).context("the pipeline")) }
+    let report = result.map_err(|e| match e {
+        PipelineError::Cancelled(stage) if cancel.is_cancelled() => {
+            Failure::Interrupted(format!("the {stage} stage was stopped; nothing was published to {}", out.display()))
+        }
+        e if e.is_input() => Failure::user(e),
+        e => Failure::Internal(anyhow::Error::new(e).context("the pipeline")),
     })?;
     print_summary(&report, out);
     if spec.print {
@@ -193,13 +198,14 @@ fn print_locally(gcode: &Path, profile: &str) -> Result<(usize, f64), Failure> {
     }
     let profiles = ProfileSet::builtin().map_err(Failure::user)?;
     let fdm = profiles.fdm_printer(profile).map_err(Failure::user)?;
+    let cancel_gcode = fdm.cancel_gcode().to_owned();
     let setup = PrinterSetup {
         name: "sim".into(),
         profile: profile.into(),
         port: "sim".into(),
         bed_mm: [fdm.bed.size_x_mm, fdm.bed.size_y_mm, fdm.bed.max_height_mm],
         material: None,
-        cancel_gcode: fdm.cancel_gcode().to_owned(),
+        cancel_gcode: cancel_gcode.clone(),
         auto_clear: true,
     };
     let terminal = std::io::stderr().is_terminal();
@@ -218,9 +224,26 @@ fn print_locally(gcode: &Path, profile: &str) -> Result<(usize, f64), Failure> {
         let log = link.log();
         let handle = printer::spawn(setup, link, reports_tx);
         let started = Instant::now();
+        let mut sigint = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::interrupt())
+            .context("listening for Ctrl-C")?;
         handle.send(Command::Start { job: 0, gcode: gcode.clone() }).await;
         let mut shown = -1;
-        while let Some(report) = reports.recv().await {
+        let mut interrupted = false;
+        loop {
+            let report = tokio::select! {
+                report = reports.recv() => report,
+                _ = sigint.recv() => {
+                    if interrupted {
+                        eprintln!("interrupted again: exiting without waiting for the printer");
+                        std::process::exit(130);
+                    }
+                    interrupted = true;
+                    eprintln!("interrupted: cancelling the print (the printer's cancel G-code turns the heaters off)…");
+                    handle.send(Command::Cancel).await;
+                    continue;
+                }
+            };
+            let Some(report) = report else { break };
             match report {
                 PrinterReport::Progress { progress, .. } => {
                     bar.set_position((progress * 1000.0) as u64);
@@ -242,6 +265,9 @@ fn print_locally(gcode: &Path, profile: &str) -> Result<(usize, f64), Failure> {
                             );
                             Ok((commands, seconds))
                         }
+                        Outcome::Cancelled if interrupted => {
+                            Err(Failure::Interrupted(cancel_message(&log.lines(), &cancel_gcode)))
+                        }
                         Outcome::Cancelled => Err(Failure::user("the print was cancelled")),
                         Outcome::Failed(m) => Err(Failure::user(m)),
                     };
@@ -250,4 +276,88 @@ fn print_locally(gcode: &Path, profile: &str) -> Result<(usize, f64), Failure> {
         }
         Err(Failure::Internal(anyhow::anyhow!("the simulated printer stopped without a report")))
     })
+}
+
+/// What an interrupted print did, from what the simulated printer received:
+/// the cancel G-code's commands must be the last it executed.
+fn cancel_message(received: &[String], cancel_gcode: &str) -> String {
+    let cancel: Vec<&str> = cancel_gcode.lines().map(printer::strip_comment).filter(|l| !l.is_empty()).collect();
+    let tail: Vec<&str> = received.iter().rev().take(cancel.len()).rev().map(String::as_str).collect();
+    if !cancel.is_empty() && tail == cancel {
+        format!("the print was cancelled; the printer received its cancel G-code ({})", cancel.join(", "))
+    } else {
+        format!("the print was cancelled, but the printer's last commands were not its cancel G-code: {tail:?}")
+    }
+}
+
+/// Ctrl-C during the computation: the first sets the run's cancel token (the
+/// running stage stops at its next poll and nothing is published), a second
+/// exits at once.
+mod interrupt {
+    use dualtile_pipeline::Cancel;
+    use tokio::signal::unix::{SignalKind, signal};
+
+    use crate::failure::Failure;
+
+    /// Listens while it lives; dropping it stops the listener.
+    pub struct Watch {
+        stop: Option<tokio::sync::oneshot::Sender<()>>,
+        thread: Option<std::thread::JoinHandle<()>>,
+    }
+
+    impl Watch {
+        /// Returns once the handler is installed, so a Ctrl-C from then on is caught.
+        pub fn start(cancel: Cancel) -> Result<Self, Failure> {
+            let (stop, mut stopped) = tokio::sync::oneshot::channel::<()>();
+            let (ready_tx, ready) = std::sync::mpsc::channel();
+            let thread = std::thread::spawn(move || {
+                let runtime = match tokio::runtime::Builder::new_current_thread().enable_all().build() {
+                    Ok(r) => r,
+                    Err(e) => return drop(ready_tx.send(Err(e.to_string()))),
+                };
+                runtime.block_on(async move {
+                    let mut sigint = match signal(SignalKind::interrupt()) {
+                        Ok(s) => s,
+                        Err(e) => return drop(ready_tx.send(Err(e.to_string()))),
+                    };
+                    let _ = ready_tx.send(Ok(()));
+                    tokio::select! {
+                        _ = sigint.recv() => {}
+                        _ = &mut stopped => return,
+                    }
+                    eprintln!("interrupted: stopping the running stage (Ctrl-C again to exit at once)…");
+                    cancel.cancel();
+                    tokio::select! {
+                        _ = sigint.recv() => {
+                            eprintln!("interrupted again: exiting");
+                            std::process::exit(130);
+                        }
+                        _ = &mut stopped => {}
+                    }
+                });
+            });
+            match ready.recv() {
+                Ok(Ok(())) => Ok(Self { stop: Some(stop), thread: Some(thread) }),
+                Ok(Err(e)) => Err(Failure::Internal(anyhow::anyhow!("listening for Ctrl-C: {e}"))),
+                Err(_) => Err(Failure::Internal(anyhow::anyhow!("the Ctrl-C listener did not start"))),
+            }
+        }
+    }
+
+    impl Drop for Watch {
+        fn drop(&mut self) {
+            if let Some(stop) = self.stop.take() {
+                let _ = stop.send(());
+            }
+            if let Some(thread) = self.thread.take() {
+                let _ = thread.join();
+            }
+        }
+    }
+
+    impl std::fmt::Debug for Watch {
+        fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            f.write_str("interrupt::Watch")
+        }
+    }
 }
