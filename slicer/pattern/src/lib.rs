@@ -9,6 +9,7 @@
 mod connectors;
 mod extrude;
 mod gap;
+mod midsurface;
 mod panel;
 mod preview;
 mod width;

@@ -115,6 +115,9 @@ pub struct Panel {
     pub thickness_mm: f64,
     pub mesh: Mesh,
     pub outline_kind: Outline,
+    /// The pattern's connector sites that fell inside the solid, in panel
+    /// coordinates (the FEM stage's connectors, see [`Panel::mid_surface`]).
+    pub connectors: Vec<Point>,
 }
 
 /// What panel.json says about a panel.
@@ -219,7 +222,14 @@ pub fn panel(pattern: &Pattern, options: &PanelOptions) -> Result<Panel, PanelEr
         return Err(PanelError::NotOneBody(solid.parts.len()));
     }
     let mesh = extrude(&solid, options.thickness_mm)?;
+    let connectors = pattern
+        .connectors_within(window)
+        .into_iter()
+        .map(|c| c.position + shift)
+        .filter(|&p| solid.contains(p))
+        .collect();
     Ok(Panel {
+        connectors,
         size_mm: size,
         outline,
         solid,

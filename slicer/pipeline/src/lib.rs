@@ -53,6 +53,15 @@ pub const RESERVED_NAMES: &[&str] = &[
     "panel.svg",
     "panel.png",
     "panel.json",
+    "shell.stl",
+    "shell.3mf",
+    "shell.json",
+    "shell.png",
+    "midsurface.json",
+    "optimized_midsurface.json",
+    "fem.json",
+    "fem.vtu",
+    "stress.png",
 ];
 
 /// Why a run stopped.
@@ -108,6 +117,14 @@ pub struct Resolved<'a> {
 pub fn validate(spec: &DesignSpec, profiles: &ProfileSet) -> Result<(), SpecErrors> {
     JobSpec::Design(spec.clone()).validate()?;
     targets::available(spec.target.kind).map_err(|message| one("target.kind", message))?;
+    if spec.target.kind == TargetKind::Shell && spec.target.model.is_some() {
+        return Err(one(
+            "target.model",
+            "a shell on an uploaded model needs the model's parametrisation, which the pipeline does not call yet; \
+             use `primitive` (sphere:100, cylinder:80x120, bowl:100, vase:80x150)"
+                .into(),
+        ));
+    }
     spec.check_profiles(profiles)
 }
 
@@ -131,9 +148,7 @@ pub fn run(
         TargetKind::Tiling => targets::tiling(spec, inputs, job, run),
         TargetKind::Panel => targets::panel(spec, inputs, job, run),
         TargetKind::Laser => targets::laser(spec, inputs, job, run),
-        kind @ TargetKind::Shell => {
-            Err(PipelineError::Spec(one("target.kind", targets::available(kind).err().unwrap_or_default())))
-        }
+        TargetKind::Shell => targets::shell(spec, inputs, job, run),
     })
 }
 

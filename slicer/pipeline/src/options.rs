@@ -106,6 +106,18 @@ pub enum OutlineChoice {
     Circle,
 }
 
+/// `[options.shell]`.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShellSection {
+    /// About this many hollow tiles cut through the wall (default 150).
+    #[serde(default)]
+    pub tiles: Option<u32>,
+    /// Longest triangle edge of the re-meshed surface, mm (default 2; coarser is faster).
+    #[serde(default)]
+    pub edge_mm: Option<f64>,
+}
+
 /// Every stage's options for one job, decoded and checked.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StageOptions {
@@ -114,6 +126,7 @@ pub struct StageOptions {
     pub sla: SlaOptions,
     pub pattern: PatternSection,
     pub panel: PanelSection,
+    pub shell: ShellSection,
     /// Sections of stages not in this build yet (`pattern`, `panel`, …),
     /// kept as given for the stage that will read them.
     pub other: serde_json::Map<String, serde_json::Value>,
@@ -130,6 +143,12 @@ impl StageOptions {
         let sla: SlaSection = take(&mut errors, "options.sla", section("sla"));
         let pattern: PatternSection = take(&mut errors, "options.pattern", section("pattern"));
         let panel: PanelSection = take(&mut errors, "options.panel", section("panel"));
+        let shell: ShellSection = take(&mut errors, "options.shell", section("shell"));
+        if let Some(n) = shell.tiles
+            && !(1..=20_000).contains(&n)
+        {
+            errors.push(FieldError::new("options.shell.tiles", format!("must be 1 to 20000, got {n}")));
+        }
         let positive = |errors: &mut Vec<FieldError>, field: &str, v: Option<f64>| {
             if let Some(v) = v
                 && !(v.is_finite() && v > 0.0)
@@ -140,16 +159,18 @@ impl StageOptions {
         positive(&mut errors, "options.pattern.scale", pattern.scale);
         positive(&mut errors, "options.pattern.connector_width_mm", pattern.connector_width_mm);
         positive(&mut errors, "options.panel.border_mm", panel.border_mm);
+        positive(&mut errors, "options.shell.edge_mm", shell.edge_mm);
         let mut options = Self {
             tiling: SearchOptions::default(),
             slice: SliceOptions::default(),
             sla: SlaOptions::default(),
             pattern,
             panel,
+            shell,
             other: spec
                 .options
                 .iter()
-                .filter(|(k, _)| !["tiling", "slice", "sla", "pattern", "panel"].contains(&k.as_str()))
+                .filter(|(k, _)| !["tiling", "slice", "sla", "pattern", "panel", "shell"].contains(&k.as_str()))
                 .map(|(k, v)| (k.clone(), v.clone()))
                 .collect(),
         };

@@ -19,7 +19,33 @@ pub struct Report {
     pub sla: Option<SlaSummary>,
     #[serde(default)]
     pub laser: Option<LaserSummary>,
+    #[serde(default)]
+    pub shell: Option<ShellSummary>,
+    #[serde(default)]
+    pub fem: Option<FemSummary>,
     pub stages: Vec<StageTime>,
+}
+
+/// A shell made by the run (the full figures are in shell.json).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ShellSummary {
+    pub tiles_cut: usize,
+    pub tiles_left_solid: usize,
+    pub volume_cm3: f64,
+    pub size_mm: [f64; 3],
+    pub min_wall_mm: f64,
+}
+
+/// The strength check of the run's part (the full figures are in fem.json).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FemSummary {
+    pub safety_factor: f64,
+    pub required_safety_factor: f64,
+    pub passes: bool,
+    pub max_von_mises_mpa: f64,
+    pub max_displacement_mm: f64,
+    /// Solves made (1 without `optimize`).
+    pub iterations: usize,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -87,6 +113,8 @@ impl Report {
             print: None,
             sla: None,
             laser: None,
+            shell: None,
+            fem: None,
             stages: Vec::new(),
         }
     }
@@ -124,6 +152,21 @@ impl Report {
                 l.bridges,
                 l.cut_length_mm,
                 l.time_s / 60.0
+            ));
+        }
+        if let Some(s) = &self.shell {
+            parts.push(format!(
+                "shell {} tiles cut, {:.1} cm³, {:.0} × {:.0} × {:.0} mm",
+                s.tiles_cut, s.volume_cm3, s.size_mm[0], s.size_mm[1], s.size_mm[2]
+            ));
+        }
+        if let Some(f) = &self.fem {
+            parts.push(format!(
+                "FEM safety factor {:.2} (required {:.2}: {}), max von Mises {:.2} MPa",
+                f.safety_factor,
+                f.required_safety_factor,
+                if f.passes { "passes" } else { "FAILS" },
+                f.max_von_mises_mpa
             ));
         }
         if parts.is_empty() { format!("{} target done", self.target) } else { parts.join("; ") }

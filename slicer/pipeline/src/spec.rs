@@ -92,6 +92,27 @@ pub struct DesignSpec {
     /// the stage, which validates its own section.
     #[serde(default)]
     pub options: BTreeMap<String, serde_json::Value>,
+    /// A strength check of the part (panel or shell), run by the FEM stage
+    /// on its mid-surface.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fem: Option<Box<FemSpec>>,
+}
+
+/// `[fem]`: supports and loads as `dualtile fem --fix/--load` take them,
+/// in the part's own coordinates (mm; a panel lies in z = 0..thickness).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FemSpec {
+    /// Fixed regions: `z<=2`, `x<=1:xy`, …
+    pub fix: Vec<String>,
+    /// Loads: `force=FX,FY,FZ@REGION`, `pressure=P@REGION`, `gravity`.
+    pub load: Vec<String>,
+    /// Required yield / max von Mises (default 1).
+    #[serde(default)]
+    pub safety_factor: Option<f64>,
+    /// Thicken the wall where it is too weak (Liu Eq. 4) instead of only checking.
+    #[serde(default)]
+    pub optimize: bool,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -101,9 +122,10 @@ pub struct Target {
     /// For `shell`: the file name of an uploaded model (STL/OBJ/3MF).
     #[serde(default)]
     pub model: Option<String>,
-    /// For `shell`: a primitive instead of a model.
+    /// For `shell`: a primitive instead of a model, as the shell stage
+    /// names it (`sphere:100`, `cylinder:80x120`, `bowl:100x30`, `vase:80x150`).
     #[serde(default)]
-    pub primitive: Option<Primitive>,
+    pub primitive: Option<PrimitiveSpec>,
     /// For `panel` and `laser`: the finished size, width × height in mm.
     #[serde(default)]
     pub size_mm: Option<[f64; 2]>,
@@ -139,20 +161,31 @@ impl fmt::Display for TargetKind {
     }
 }
 
+/// A shell primitive: the shell stage's text (`sphere:100`), or the older
+/// table form `{ shape, size_mm }`, accepted so that old specs get a clear
+/// answer instead of a type error.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Primitive {
-    pub shape: PrimitiveShape,
-    /// Bounding size x, y, z in mm.
-    pub size_mm: [f64; 3],
+#[serde(untagged)]
+pub enum PrimitiveSpec {
+    Text(String),
+    Table { shape: String, size_mm: Vec<f64> },
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum PrimitiveShape {
-    Box,
-    Sphere,
-    Cylinder,
+impl PrimitiveSpec {
+    /// The primitive as the shell stage parses it.
+    pub fn text(&self) -> Result<String, String> {
+        match self {
+            Self::Text(t) => Ok(t.clone()),
+            Self::Table { shape, size_mm } => match (shape.as_str(), size_mm.as_slice()) {
+                ("sphere", [d, ..]) => Ok(format!("sphere:{d}")),
+                ("cylinder", [d, _, h]) => Ok(format!("cylinder:{d}x{h}")),
+                _ => Err(format!(
+                    "the shell stage lays the tiling on `sphere:D`, `cylinder:DxH`, `bowl:D[xDEPTH]` or `vase:DxH`; \
+                     `{shape}` with {size_mm:?} is not one of them"
+                )),
+            },
+        }
+    }
 }
 
 /// Print an existing G-code file.
@@ -348,13 +381,11 @@ impl DesignSpec {
                     }
                 }
                 (None, Some(p)) => {
-                    for (axis, v) in ["x", "y", "z"].iter().zip(p.size_mm) {
-                        if !(v.is_finite() && v > 0.0) {
-                            errors.push(FieldError::new(
-                                "target.primitive.size_mm",
-                                format!("{axis} must be a positive number of mm, got {v}"),
-                            ));
-                        }
+                    if let Err(message) = p
+                        .text()
+                        .and_then(|t| dualtile_shell::Primitive::parse(&t).map(|_| ()).map_err(|e| e.to_string()))
+                    {
+                        errors.push(FieldError::new("target.primitive", message));
                     }
                 }
             },
@@ -385,6 +416,9 @@ impl DesignSpec {
                     }
                 }
             }
+        }
+        if let Some(fem) = &self.fem {
+            fem.validate(t.kind, errors);
         }
         if self.print && t.kind == TargetKind::Laser {
             errors.push(FieldError::new("print", "a laser job produces cut files to download; it cannot be printed"));
@@ -446,10 +480,44 @@ impl DesignSpec {
                 ),
             );
         }
+        if self.fem.is_some()
+            && let Err(e) = dualtile_fem::Elastic::from_material(&self.material, &material.profile)
+        {
+            return one("material", format!("the [fem] check needs an elastic material: {e}"));
+        }
         if self.print && kind != "fdm" {
             return one("print", format!("only FDM jobs can be printed; `{}` is {kind}", self.profile));
         }
         Ok(())
+    }
+}
+
+impl FemSpec {
+    fn validate(&self, target: TargetKind, errors: &mut Vec<FieldError>) {
+        if matches!(target, TargetKind::Tiling | TargetKind::Laser) {
+            errors.push(FieldError::new("fem", format!("a `{target}` target makes no solid part to check")));
+        }
+        for (i, text) in self.fix.iter().enumerate() {
+            if let Err(e) = dualtile_fem::Support::parse(text) {
+                errors.push(FieldError::new(format!("fem.fix[{i}]"), e.to_string()));
+            }
+        }
+        for (i, text) in self.load.iter().enumerate() {
+            if let Err(e) = dualtile_fem::Load::parse(text) {
+                errors.push(FieldError::new(format!("fem.load[{i}]"), e.to_string()));
+            }
+        }
+        if self.fix.is_empty() {
+            errors.push(FieldError::new("fem.fix", "at least one support, such as `z<=2`"));
+        }
+        if self.load.is_empty() {
+            errors.push(FieldError::new("fem.load", "at least one load, such as `force=0,0,-10@z>=90`"));
+        }
+        if let Some(sf) = self.safety_factor
+            && !(sf.is_finite() && sf > 0.0)
+        {
+            errors.push(FieldError::new("fem.safety_factor", format!("must be a positive number, got {sf}")));
+        }
     }
 }
 

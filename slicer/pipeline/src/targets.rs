@@ -9,14 +9,12 @@ use crate::spec::{DesignSpec, TargetKind};
 use crate::{Inputs, PipelineError, Resolved, stages};
 
 /// Whether this build can make `kind`; the error names what is missing.
+/// Every target has its stages in this build; the check stays the one place
+/// a target whose stage crate is left out would be refused, at validation.
 pub fn available(kind: TargetKind) -> Result<(), String> {
-    let missing = match kind {
-        TargetKind::Tiling | TargetKind::Panel | TargetKind::Laser => return Ok(()),
-        TargetKind::Shell => "the shell stage (dualtile-shell)",
-    };
-    Err(format!(
-        "the `{kind}` target needs {missing}, which this build does not have yet; available targets: tiling, panel, laser"
-    ))
+    match kind {
+        TargetKind::Tiling | TargetKind::Panel | TargetKind::Laser | TargetKind::Shell => Ok(()),
+    }
 }
 
 /// The stages a job passes through, for progress: known before it starts.
@@ -26,11 +24,13 @@ pub fn plan(spec: &DesignSpec, printer: &Printer) -> Vec<Stage> {
         Printer::Sla(_) => vec![Stage::Sla],
         Printer::Laser(_) => vec![],
     };
+    let fem: Vec<Stage> = spec.fem.iter().map(|_| Stage::Fem).collect();
     match spec.target.kind {
         TargetKind::Tiling => vec![Stage::Tiling],
-        TargetKind::Panel => [vec![Stage::Tiling, Stage::Pattern, Stage::Panel], make].concat(),
+        TargetKind::Panel => [vec![Stage::Tiling, Stage::Pattern, Stage::Panel], fem, make].concat(),
         TargetKind::Laser => vec![Stage::Tiling, Stage::Laser],
-        TargetKind::Shell => [vec![Stage::Tiling, Stage::Pattern, Stage::Shell], make].concat(),
+        // A shell is sliced only when it is to be printed: its files are the result.
+        TargetKind::Shell => [vec![Stage::Tiling, Stage::Shell], fem, if spec.print { make } else { vec![] }].concat(),
     }
 }
 
@@ -98,8 +98,125 @@ pub fn panel(
     run.check()?;
     let files = job.out.write_dir(|dir| panel.write(dir).map_err(|e| PipelineError::io(dir, e)))?;
     report.artifacts.extend(files);
+    if spec.fem.is_some() {
+        fem(spec, &panel.mid_surface(), job, &mut report, run)?;
+    }
     make(spec, &panel.mesh, job, &mut report, run)?;
     Ok(report)
+}
+
+/// `shell`: the tiling, laid over `target.primitive` with its hollow tiles cut through a wall as thick as the
+/// profile's: shell.stl/3mf/json/png and midsurface.json; then the `[fem]` check if asked, and the machine stage
+/// when the job is printed. `[options.shell]` sets the tile count and mesh size.
+pub fn shell(
+    spec: &DesignSpec,
+    inputs: &Inputs<'_>,
+    job: &Resolved<'_>,
+    run: &mut Tracker<'_>,
+) -> Result<Report, PipelineError> {
+    let (tiling, mut report) = tiled(spec, inputs, job, run)?;
+    run.begin(Stage::Shell)?;
+    let input =
+        |field: &str, message: String| PipelineError::Input { stage: Stage::Shell, field: field.into(), message };
+    let text = spec
+        .target
+        .primitive
+        .as_ref()
+        .ok_or_else(|| input("target.primitive", "a shell needs a primitive".into()))?
+        .text()
+        .map_err(|m| input("target.primitive", m))?;
+    let primitive = dualtile_shell::Primitive::parse(&text).map_err(|e| input("target.primitive", e.to_string()))?;
+    let fabrication = job.printer.profile.fabrication();
+    let mut options = dualtile_shell::ShellOptions::default();
+    options.wall_mm = fabrication.wall_thickness_mm;
+    options.connector_width_mm = fabrication.connector_width_mm;
+    if let Some(n) = job.options.shell.tiles {
+        options.scale = dualtile_shell::Scale::Tiles(n as usize);
+    }
+    if let Some(edge) = job.options.shell.edge_mm {
+        options.cut.edge_mm = edge;
+    }
+    options.cancel = run.cancel();
+    let surface = primitive.surface(options.cut.edge_mm);
+    run.at(0.1);
+    let made = dualtile_shell::make_shell(&surface, &tiling, &options).map_err(|e| match e {
+        dualtile_shell::ShellError::Cancelled => PipelineError::Cancelled(Stage::Shell),
+        e @ (dualtile_shell::ShellError::Options(_) | dualtile_shell::ShellError::Placement(_)) => {
+            input("options.shell", e.to_string())
+        }
+        e => PipelineError::Stage { stage: Stage::Shell, message: e.to_string() },
+    })?;
+    run.check()?;
+    let render_px = options.render_px;
+    let files = job.out.write_dir(|dir| {
+        made.write(dir, render_px)
+            .map(|_| ())
+            .map_err(|e| PipelineError::Stage { stage: Stage::Shell, message: e.to_string() })
+    })?;
+    report.artifacts.extend(files);
+    let r = &made.report;
+    report.shell = Some(crate::report::ShellSummary {
+        tiles_cut: r.tiles_cut,
+        tiles_left_solid: r.tiles_left_solid,
+        volume_cm3: r.volume_cm3,
+        size_mm: r.size_mm,
+        min_wall_mm: r.min_wall_mm,
+    });
+    if spec.fem.is_some() {
+        fem(spec, &made.midsurface(), job, &mut report, run)?;
+    }
+    if spec.print {
+        make(spec, &made.mesh, job, &mut report, run)?;
+    }
+    Ok(report)
+}
+
+/// The `[fem]` check of a part's mid-surface: fem.json, fem.vtu, stress.png (and with `optimize` the thickened
+/// optimized_midsurface.json), and the safety factor in the report.
+fn fem(
+    spec: &DesignSpec,
+    mid: &dualtile_fem::MidSurface,
+    job: &Resolved<'_>,
+    report: &mut Report,
+    run: &mut Tracker<'_>,
+) -> Result<(), PipelineError> {
+    use dualtile_fem::enhance::EnhanceError;
+    use dualtile_fem::{FemError, StageError};
+    let Some(f) = &spec.fem else { return Ok(()) };
+    run.begin(Stage::Fem)?;
+    let input = |field: &str, message: String| PipelineError::Input { stage: Stage::Fem, field: field.into(), message };
+    let elastic = dualtile_fem::Elastic::from_material(&spec.material, &job.material.profile)
+        .map_err(|e| input("material", e.to_string()))?;
+    let case = dualtile_fem::LoadCase::parse(&f.fix, &f.load).map_err(|e| input("fem", e.to_string()))?;
+    let mut options = dualtile_fem::StageOptions::default();
+    options.optimize = f.optimize;
+    options.enhance.fem.required_safety_factor = f.safety_factor.unwrap_or(1.0);
+    options.enhance.fem.cancel = run.cancel();
+    let outcome = dualtile_fem::stage::run(mid, &case, &elastic, &options).map_err(|e| match e {
+        StageError::Fem(FemError::Cancelled)
+        | StageError::Enhance(EnhanceError::Fem { source: FemError::Cancelled, .. }) => {
+            PipelineError::Cancelled(Stage::Fem)
+        }
+        e if e.is_user_error() => input("fem", e.to_string()),
+        e => PipelineError::Stage { stage: Stage::Fem, message: e.to_string() },
+    })?;
+    run.check()?;
+    let files = job.out.write_dir(|dir| {
+        dualtile_fem::stage::write(dir, &outcome, f.optimize.then_some(mid), &options.render)
+            .map(|_| ())
+            .map_err(|e| PipelineError::Stage { stage: Stage::Fem, message: e.to_string() })
+    })?;
+    report.artifacts.extend(files);
+    let r = &outcome.json.report;
+    report.fem = Some(crate::report::FemSummary {
+        safety_factor: r.safety_factor,
+        required_safety_factor: r.required_safety_factor,
+        passes: r.passes,
+        max_von_mises_mpa: r.max_von_mises_mpa,
+        max_displacement_mm: r.max_displacement_mm,
+        iterations: outcome.json.iterations.len(),
+    });
+    Ok(())
 }
 
 /// `laser`: the tiling, then the one-piece sheet of `target.size_mm` (default 300 × 200 mm) with its bridges and

@@ -118,6 +118,23 @@ fn print_summary(report: &Report, out: &Path) {
             l.time_s / 60.0
         );
     }
+    if let Some(s) = &report.shell {
+        println!(
+            "  shell:      {} hollow tiles cut ({} left solid), {:.1} × {:.1} × {:.1} mm, {:.1} cm³, thinnest wall {:.2} mm",
+            s.tiles_cut, s.tiles_left_solid, s.size_mm[0], s.size_mm[1], s.size_mm[2], s.volume_cm3, s.min_wall_mm
+        );
+    }
+    if let Some(f) = &report.fem {
+        println!(
+            "  fem:        safety factor {:.2} (required {:.2}: {}), max von Mises {:.2} MPa, max displacement {:.3} mm, {} solve(s)",
+            f.safety_factor,
+            f.required_safety_factor,
+            if f.passes { "passes" } else { "FAILS" },
+            f.max_von_mises_mpa,
+            f.max_displacement_mm,
+            f.iterations
+        );
+    }
     let times: Vec<String> = report.stages.iter().map(|s| format!("{} {:.1} s", s.stage, s.seconds)).collect();
     println!("  stages:     {}", times.join(", "));
 }

@@ -1,0 +1,84 @@
+//! The shell target and the `[fem]` step: specs refused by field, and a
+//! coarse sphere shell made, checked and published as files.
+use dualtile_pipeline::{Cancel, Control, DesignSpec, Inputs, JobSpec, Stage};
+use dualtile_profiles::ProfileSet;
+
+const SHELL: &str = r#"
+kind = "design"
+name = "camel dog sphere"
+shapes = ["camel", "dog"]
+profile = "prusa-mk3s"
+material = "pla"
+[target]
+kind = "shell"
+primitive = "sphere:60"
+[options.tiling]
+rule = "flip1"
+[options.shell]
+tiles = 12
+edge_mm = 5.0
+[fem]
+fix = ["z<=3"]
+load = ["force=0,0,-5@z>=57"]
+"#;
+
+fn design(text: &str) -> DesignSpec {
+    match JobSpec::parse(text).unwrap() {
+        JobSpec::Design(d) => d,
+        other @ JobSpec::Print(_) => panic!("not a design job: {other:?}"),
+    }
+}
+
+fn fields(text: &str) -> Vec<String> {
+    JobSpec::parse(text).unwrap_err().0.into_iter().map(|e| e.field).collect()
+}
+
+#[test]
+fn fem_and_shell_fields_are_checked_one_by_one() {
+    assert_eq!(fields(&SHELL.replace("force=0,0,-5@z>=57", "force=0,0@z>=57")), ["fem.load[0]"]);
+    assert_eq!(fields(&SHELL.replace("\"z<=3\"", "\"z<<3\"")), ["fem.fix[0]"]);
+    assert_eq!(fields(&SHELL.replace("load = [\"force=0,0,-5@z>=57\"]", "load = []")), ["fem.load"]);
+    assert_eq!(fields(&SHELL.replace("[fem]", "[fem]\nsafety_factor = -1")), ["fem.safety_factor"]);
+    assert_eq!(fields(&SHELL.replace("[fem]", "[fem]\nbogus = 1")), ["fem.bogus"]);
+    assert_eq!(fields(&SHELL.replace("sphere:60", "sphere")), ["target.primitive"]);
+    assert_eq!(fields(&SHELL.replace("tiles = 12", "tiles = 0")), ["options.shell.tiles"]);
+    let tiling = SHELL.replace("kind = \"shell\"\nprimitive = \"sphere:60\"", "kind = \"tiling\"");
+    assert_eq!(fields(&tiling), ["fem"]);
+    // The older table form gets an answer naming the field.
+    let table = SHELL.replace("\"sphere:60\"", "{ shape = \"box\", size_mm = [40.0, 40.0, 10.0] }");
+    assert_eq!(fields(&table), ["target.primitive"]);
+    let profiles = ProfileSet::builtin().unwrap();
+    let model = design(&SHELL.replace("primitive = \"sphere:60\"", "model = \"cat.stl\""));
+    let errors = dualtile_pipeline::validate(&model, &profiles).unwrap_err();
+    assert_eq!(errors.0[0].field, "target.model", "{errors}");
+    dualtile_pipeline::validate(&design(SHELL), &profiles).unwrap();
+    let plan = dualtile_pipeline::plan(&design(SHELL), &profiles).unwrap();
+    assert_eq!(plan, [Stage::Tiling, Stage::Shell, Stage::Fem], "not printed: not sliced");
+}
+
+#[test]
+#[ignore = "tiling, a coarse sphere shell and its FEM check (release mode in CI)"]
+fn a_coarse_sphere_shell_is_made_checked_and_published() {
+    let profiles = ProfileSet::builtin().unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let inputs = Inputs { files: out.path(), profiles: &profiles };
+    let report =
+        dualtile_pipeline::run(&design(SHELL), &inputs, out.path(), Control::new(&|_| {}, &Cancel::never())).unwrap();
+    for name in
+        ["shell.stl", "shell.3mf", "shell.json", "shell.png", "midsurface.json", "fem.json", "fem.vtu", "stress.png"]
+    {
+        assert!(report.artifacts.iter().any(|a| a == name), "{name} not in {:?}", report.artifacts);
+        assert!(out.path().join(name).is_file(), "{name} not published");
+    }
+    let shell = report.shell.as_ref().unwrap();
+    assert!(shell.tiles_cut > 0, "{shell:?}");
+    assert!((shell.size_mm[2] - 60.0).abs() < 5.0, "{shell:?}");
+    let fem = report.fem.as_ref().unwrap();
+    let written: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.path().join("fem.json")).unwrap()).unwrap();
+    assert_eq!(written["report"]["safety_factor"].as_f64(), Some(fem.safety_factor));
+    assert!(fem.max_von_mises_mpa > 0.0 && fem.safety_factor.is_finite(), "{fem:?}");
+    let mid = dualtile_fem::MidSurface::read(&out.path().join("midsurface.json")).unwrap();
+    assert!(!mid.surface.triangles.is_empty());
+    assert!(report.one_line().contains("FEM safety factor"), "{}", report.one_line());
+}
