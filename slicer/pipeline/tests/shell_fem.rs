@@ -18,8 +18,8 @@ rule = "flip1"
 tiles = 12
 edge_mm = 5.0
 [fem]
-fix = ["z<=3"]
-load = ["force=0,0,-5@z>=57"]
+fix = ["z<=-27"]   # the sphere is centred on the origin
+load = ["force=0,0,-5@z>=27"]
 "#;
 
 fn design(text: &str) -> DesignSpec {
@@ -35,9 +35,9 @@ fn fields(text: &str) -> Vec<String> {
 
 #[test]
 fn fem_and_shell_fields_are_checked_one_by_one() {
-    assert_eq!(fields(&SHELL.replace("force=0,0,-5@z>=57", "force=0,0@z>=57")), ["fem.load[0]"]);
-    assert_eq!(fields(&SHELL.replace("\"z<=3\"", "\"z<<3\"")), ["fem.fix[0]"]);
-    assert_eq!(fields(&SHELL.replace("load = [\"force=0,0,-5@z>=57\"]", "load = []")), ["fem.load"]);
+    assert_eq!(fields(&SHELL.replace("force=0,0,-5@z>=27", "force=0,0@z>=27")), ["fem.load[0]"]);
+    assert_eq!(fields(&SHELL.replace("\"z<=-27\"", "\"z<<-27\"")), ["fem.fix[0]"]);
+    assert_eq!(fields(&SHELL.replace("load = [\"force=0,0,-5@z>=27\"]", "load = []")), ["fem.load"]);
     assert_eq!(fields(&SHELL.replace("[fem]", "[fem]\nsafety_factor = -1")), ["fem.safety_factor"]);
     assert_eq!(fields(&SHELL.replace("[fem]", "[fem]\nbogus = 1")), ["fem.bogus"]);
     assert_eq!(fields(&SHELL.replace("sphere:60", "sphere")), ["target.primitive"]);
@@ -76,7 +76,8 @@ fn a_coarse_sphere_shell_is_made_checked_and_published() {
     let fem = report.fem.as_ref().unwrap();
     let written: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.path().join("fem.json")).unwrap()).unwrap();
-    assert_eq!(written["report"]["safety_factor"].as_f64(), Some(fem.safety_factor));
+    let sf = written["safety_factor"].as_f64().unwrap();
+    assert!((sf - fem.safety_factor).abs() <= 1e-12 * sf, "fem.json {sf} vs report {}", fem.safety_factor);
     assert!(fem.max_von_mises_mpa > 0.0 && fem.safety_factor.is_finite(), "{fem:?}");
     let mid = dualtile_fem::MidSurface::read(&out.path().join("midsurface.json")).unwrap();
     assert!(!mid.surface.triangles.is_empty());
