@@ -117,14 +117,6 @@ pub struct Resolved<'a> {
 pub fn validate(spec: &DesignSpec, profiles: &ProfileSet) -> Result<(), SpecErrors> {
     JobSpec::Design(spec.clone()).validate()?;
     targets::available(spec.target.kind).map_err(|message| one("target.kind", message))?;
-    if spec.target.kind == TargetKind::Shell && spec.target.model.is_some() {
-        return Err(one(
-            "target.model",
-            "a shell on an uploaded model needs the model's parametrisation, which the pipeline does not call yet; \
-             use `primitive` (sphere:100, cylinder:80x120, bowl:100, vase:80x150)"
-                .into(),
-        ));
-    }
     spec.check_profiles(profiles)
 }
 

@@ -118,14 +118,6 @@ pub fn shell(
     run.begin(Stage::Shell)?;
     let input =
         |field: &str, message: String| PipelineError::Input { stage: Stage::Shell, field: field.into(), message };
-    let text = spec
-        .target
-        .primitive
-        .as_ref()
-        .ok_or_else(|| input("target.primitive", "a shell needs a primitive".into()))?
-        .text()
-        .map_err(|m| input("target.primitive", m))?;
-    let primitive = dualtile_shell::Primitive::parse(&text).map_err(|e| input("target.primitive", e.to_string()))?;
     let fabrication = job.printer.profile.fabrication();
     let mut options = dualtile_shell::ShellOptions::default();
     options.wall_mm = fabrication.wall_thickness_mm;
@@ -137,9 +129,28 @@ pub fn shell(
         options.cut.edge_mm = edge;
     }
     options.cancel = run.cancel();
-    let surface = primitive.surface(options.cut.edge_mm);
-    run.at(0.1);
-    let made = dualtile_shell::make_shell(&surface, &tiling, &options).map_err(|e| match e {
+    let made = match (&spec.target.primitive, &spec.target.model) {
+        (Some(p), _) => {
+            let text = p.text().map_err(|m| input("target.primitive", m))?;
+            let primitive =
+                dualtile_shell::Primitive::parse(&text).map_err(|e| input("target.primitive", e.to_string()))?;
+            let surface = primitive.surface(options.cut.edge_mm);
+            run.at(0.1);
+            dualtile_shell::make_shell(&surface, &tiling, &options)
+        }
+        (None, Some(name)) => {
+            // An uploaded model: repaired, flattened (ARAP, seam at the bottom), then cut like a primitive.
+            let model = |e: dualtile_shell::ShellError| input("target.model", format!("{name}: {e}"));
+            let (mesh, repair) = dualtile_shell::load_model(&inputs.files.join(name)).map_err(model)?;
+            let param = dualtile_shell::model_param_options();
+            let surface = dualtile_shell::map_model(&mesh, Some(repair), &param, options.wall_mm).map_err(model)?;
+            run.check()?;
+            run.at(0.4);
+            dualtile_shell::make_model_shell(&surface, &tiling, &options)
+        }
+        (None, None) => return Err(input("target", "a shell needs `model` or `primitive`".into())),
+    }
+    .map_err(|e| match e {
         dualtile_shell::ShellError::Cancelled => PipelineError::Cancelled(Stage::Shell),
         e @ (dualtile_shell::ShellError::Options(_) | dualtile_shell::ShellError::Placement(_)) => {
             input("options.shell", e.to_string())

@@ -49,8 +49,10 @@ fn fem_and_shell_fields_are_checked_one_by_one() {
     assert_eq!(fields(&table), ["target.primitive"]);
     let profiles = ProfileSet::builtin().unwrap();
     let model = design(&SHELL.replace("primitive = \"sphere:60\"", "model = \"cat.stl\""));
-    let errors = dualtile_pipeline::validate(&model, &profiles).unwrap_err();
-    assert_eq!(errors.0[0].field, "target.model", "{errors}");
+    dualtile_pipeline::validate(&model, &profiles).unwrap();
+    assert_eq!(JobSpec::Design(model).required_files(), ["cat.stl"], "the model is uploaded with the job");
+    let traversal = SHELL.replace("primitive = \"sphere:60\"", "model = \"../cat.stl\"");
+    assert_eq!(fields(&traversal), ["target.model"]);
     dualtile_pipeline::validate(&design(SHELL), &profiles).unwrap();
     let plan = dualtile_pipeline::plan(&design(SHELL), &profiles).unwrap();
     assert_eq!(plan, [Stage::Tiling, Stage::Shell, Stage::Fem], "not printed: not sliced");
