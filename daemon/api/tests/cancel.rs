@@ -8,11 +8,12 @@ use std::time::{Duration, Instant};
 
 use common::{Daemon, fabrication, sim, state};
 
-/// A panel for the MK3S: the tiling search alone takes seconds, the whole
-/// job minutes in the dev profile, so a cancel lands mid-stage.
+/// A large panel for the MK3S (the main job's is 150 × 100 mm at half
+/// scale and takes about 6 s in the dev profile; this one slices far more),
+/// so a cancel lands mid-stage and a worker that ran on would be seen.
 fn panel(name: &str) -> String {
     format!(
-        r#"{{"kind": "design", "name": "{name}", "shapes": ["camel", "dog"], "target": {{"kind": "panel"}},
+        r#"{{"kind": "design", "name": "{name}", "shapes": ["camel", "dog"], "target": {{"kind": "panel", "size_mm": [240, 200]}},
             "profile": "prusa-mk3s", "material": "pla"}}"#
     )
 }
