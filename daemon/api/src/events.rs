@@ -9,7 +9,8 @@ use crate::printer::PrinterStatus;
 pub enum Event {
     /// A job changed state (the whole summary, as in `GET /api/jobs`).
     Job {
-        job: crate::routes::JobSummary,
+        // Boxed: a job carries its whole spec, much larger than the other events.
+        job: Box<crate::routes::JobSummary>,
     },
     /// Progress of a computation or print.
     Progress {
@@ -31,7 +32,7 @@ pub enum Event {
 
 impl Event {
     pub fn job(job: &Job) -> Self {
-        Self::Job { job: crate::routes::JobSummary::from(job) }
+        Self::Job { job: Box::new(crate::routes::JobSummary::from(job)) }
     }
 
     /// The SSE `event:` name.

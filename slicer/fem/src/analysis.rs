@@ -20,11 +20,20 @@ pub struct FemOptions {
     /// Ordering and factorisation precision of the sparse solve.
     #[serde(default)]
     pub solver: SolverOptions,
+    /// Polled before and during assembly and before the solve (and by [`crate::enhance`] per
+    /// iteration); once set the analysis returns [`FemError::Cancelled`]. Default: never.
+    #[serde(skip)]
+    pub cancel: dualtile_cancel::Cancel,
 }
 
 impl Default for FemOptions {
     fn default() -> Self {
-        Self { order: ElementOrder::Quadratic, required_safety_factor: 1.0, solver: SolverOptions::default() }
+        Self {
+            order: ElementOrder::Quadratic,
+            required_safety_factor: 1.0,
+            solver: SolverOptions::default(),
+            cancel: dualtile_cancel::Cancel::never(),
+        }
     }
 }
 
@@ -76,9 +85,10 @@ pub fn analyse(
             expected: "it must be positive",
         });
     }
+    options.cancel.check().map_err(|_| FemError::Cancelled)?;
     let disc = Discretization::new(mesh, options.order);
     let bc = NodalBc::resolve(mesh, &disc, case, material)?;
-    let solution = solve_with(&disc, material, &bc, &options.solver)?;
+    let solution = solve_with(&disc, material, &bc, &options.solver, &options.cancel)?;
     let report = summarise(mesh, &disc, &bc, &solution, material, options);
     Ok(Analysis { disc, bc, solution, report })
 }

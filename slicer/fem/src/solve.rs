@@ -218,15 +218,20 @@ const BATCH: usize = 2048;
 
 /// Solves the linear-elastic problem.
 pub fn solve(disc: &Discretization, material: &Elastic, bc: &NodalBc) -> Result<Solution, FemError> {
-    solve_with(disc, material, bc, &SolverOptions::default())
+    solve_with(disc, material, bc, &SolverOptions::default(), &dualtile_cancel::Cancel::never())
 }
 
-/// [`solve`] with a choice of ordering and factorisation precision.
+/// [`solve`] with a choice of ordering and factorisation precision, polling `cancel` per assembly batch and
+/// between assembly and factorisation (the factorisation itself, inside faer, cannot be interrupted).
+// faer's parameter structs (symbolic params, regularisation, Spec) live deep in its module tree; their defaults
+// read better as `Default::default()`.
+#[allow(clippy::default_trait_access)]
 pub fn solve_with(
     disc: &Discretization,
     material: &Elastic,
     bc: &NodalBc,
     options: &SolverOptions,
+    cancel: &dualtile_cancel::Cancel,
 ) -> Result<Solution, FemError> {
     material.validate()?;
     let t0 = Instant::now();
@@ -275,6 +280,7 @@ pub fn solve_with(
     }
     let mut local = vec![0.0f64; BATCH * dim * dim];
     for start in (0..disc.elements()).step_by(BATCH) {
+        cancel.check().map_err(|_| FemError::Cancelled)?;
         let end = (start + BATCH).min(disc.elements());
         local[..(end - start) * dim * dim].par_chunks_mut(dim * dim).enumerate().for_each(|(i, k)| {
             if let Some((g, v)) = barycentric_gradients(&disc.corner_points(start + i)) {
@@ -306,6 +312,7 @@ pub fn solve_with(
     }
     drop(owned);
     let assembly_s = t0.elapsed().as_secs_f64();
+    cancel.check().map_err(|_| FemError::Cancelled)?;
 
     let n = dofs.count;
     let mut rhs = vec![0.0; n];

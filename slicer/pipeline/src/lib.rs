@@ -30,7 +30,7 @@ use dualtile_profiles::{Material, Named, Printer, ProfileSet};
 pub use inspect::{Extent, gcode_extent};
 pub use options::StageOptions;
 pub use out::OutDir;
-pub use progress::{Control, Progress, Stage, Tracker};
+pub use progress::{Cancel, Control, Progress, Stage, Tracker};
 pub use report::{PrintSummary, Report, SlaSummary, StageTime, TilingSummary};
 pub use spec::{DesignSpec, FieldError, JobSpec, PrintSpec, SpecErrors, Target, TargetKind};
 
@@ -53,6 +53,15 @@ pub const RESERVED_NAMES: &[&str] = &[
     "panel.svg",
     "panel.png",
     "panel.json",
+    "shell.stl",
+    "shell.3mf",
+    "shell.json",
+    "shell.png",
+    "midsurface.json",
+    "optimized_midsurface.json",
+    "fem.json",
+    "fem.vtu",
+    "stress.png",
 ];
 
 /// Why a run stopped.
@@ -131,9 +140,7 @@ pub fn run(
         TargetKind::Tiling => targets::tiling(spec, inputs, job, run),
         TargetKind::Panel => targets::panel(spec, inputs, job, run),
         TargetKind::Laser => targets::laser(spec, inputs, job, run),
-        kind @ TargetKind::Shell => {
-            Err(PipelineError::Spec(one("target.kind", targets::available(kind).err().unwrap_or_default())))
-        }
+        TargetKind::Shell => targets::shell(spec, inputs, job, run),
     })
 }
 
@@ -186,6 +193,11 @@ fn execute(
     })? + "\n";
     out.write(REPORT_JSON, json.as_bytes())?;
     report.artifacts.push(REPORT_JSON.to_owned());
+    // Cancelled at the last moment: still nothing published.
+    if control.cancel.is_cancelled() {
+        return Err(PipelineError::Cancelled(report.stages.last().map_or(Stage::Tiling, |s| s.stage)));
+    }
+    out.publish()?;
     Ok(report)
 }
 

@@ -66,6 +66,8 @@ pub enum ShellError {
     Io { path: String, source: std::io::Error },
     #[error("internal: {0}")]
     Internal(String),
+    #[error("the shell stage was cancelled")]
+    Cancelled,
 }
 
 /// Options of [`make_shell`].
@@ -81,6 +83,10 @@ pub struct ShellOptions {
     pub cut: CutOptions,
     /// Side of each view in shell.png (px). Default 400.
     pub render_px: u32,
+    /// Polled between placement, cut and thickening; once set, the shell stage returns
+    /// [`ShellError::Cancelled`]. Default: never.
+    #[serde(skip)]
+    pub cancel: dualtile_cancel::Cancel,
 }
 
 impl Default for ShellOptions {
@@ -91,6 +97,7 @@ impl Default for ShellOptions {
             scale: Scale::Tiles(150),
             cut: CutOptions::default(),
             render_px: 400,
+            cancel: dualtile_cancel::Cancel::never(),
         }
     }
 }
@@ -149,6 +156,7 @@ pub fn make_shell(surface: &MappedSurface, tiling: &Tiling, options: &ShellOptio
     options.validate()?;
     surface.validate()?;
     let placement = choose_placement(surface, tiling, options)?;
+    options.cancel.check().map_err(|_| ShellError::Cancelled)?;
     let widths = vec![options.connector_width_mm; tiling.tiling_vertices.len()];
     shell_with_connector_widths(surface, tiling, placement, &widths, options)
 }
@@ -197,7 +205,9 @@ pub fn shell_from_pattern(
     options: &ShellOptions,
 ) -> Result<Shell, ShellError> {
     options.validate()?;
+    options.cancel.check().map_err(|_| ShellError::Cancelled)?;
     let cut = cut(surface, pattern, &options.cut)?;
+    options.cancel.check().map_err(|_| ShellError::Cancelled)?;
     let thickness = vec![options.wall_mm; cut.mesh.vertices.len()];
     let thick = thicken(&cut.mesh, &thickness)?;
     // Only sites by a hole actually cut: elsewhere (a sphere's caps, along a rim or a model's seam) the surface is

@@ -5,6 +5,8 @@ use dualtile_geom::{Point, Polygon};
 use rayon::prelude::*;
 use serde::Serialize;
 
+use dualtile_cancel::Cancel;
+
 use crate::candidates::candidate_vertices;
 use crate::flow::{FlowOptions, State, flow, flow_observed, measured};
 use crate::morph::{Coupled, MorphOptions, morph, polish};
@@ -64,6 +66,9 @@ pub struct SearchOptions {
     /// count spreads its uniform samples differently, so the union holds
     /// schemes neither has alone.
     pub extra_candidates: Vec<usize>,
+    /// Polled per scheme and per morph; once set, the search returns
+    /// [`SearchError::Cancelled`] (default: never).
+    pub cancel: Cancel,
 }
 
 impl SearchOptions {
@@ -115,6 +120,7 @@ impl Default for SearchOptions {
             flow: FlowOptions::default(),
             auto_lambdas: Vec::new(),
             extra_candidates: Vec::new(),
+            cancel: Cancel::never(),
         }
     }
 }
@@ -131,6 +137,8 @@ pub enum SearchError {
     NoValidScheme { shape: String, rules: String },
     #[error("no library shape could be coupled with `{shape}`")]
     NoSuggestion { shape: String },
+    #[error("the tiling search was cancelled")]
+    Cancelled,
 }
 
 impl SearchOptions {
@@ -256,7 +264,16 @@ fn schemes_with(s1: &Shape, options: &SearchOptions, candidates: usize) -> Vec<S
     let match_n = options.morph.match_points;
     jobs.par_iter()
         .filter(|&&(idx, rule, spike)| {
-            build(&coarse, idx.map(to_coarse), rule, spike, coarse_window, options.parallelogram_tolerance * diag)
+            // Cancelled: every remaining choice is dropped at once.
+            !options.cancel.is_cancelled()
+                && build(
+                    &coarse,
+                    idx.map(to_coarse),
+                    rule,
+                    spike,
+                    coarse_window,
+                    options.parallelogram_tolerance * diag,
+                )
                 .is_some()
         })
         .filter_map(|&(idx, rule, spike)| {
@@ -342,6 +359,9 @@ fn finish(
     let mut done: Vec<(usize, Candidate)> = picks
         .par_iter()
         .filter_map(|&(cost, i)| {
+            if options.cancel.is_cancelled() {
+                return None;
+            }
             let scheme = &schemes[i];
             let coupled = morph(&scheme.layout, &scheme.arcs, s1, s2, &options.morph)?;
             Some((i, Candidate { scheme: scheme.clone(), coupled, match_cost: cost, mirrored: false }))
@@ -370,6 +390,7 @@ fn rule_names(rules: &[Rule]) -> String {
 pub fn tile(s1: &Shape, s2: &Shape, top_k: usize, options: &SearchOptions) -> Result<Vec<Candidate>, SearchError> {
     options.validate()?;
     let all = schemes(s1, options);
+    options.cancel.check().map_err(|_| SearchError::Cancelled)?;
     let no_scheme = || SearchError::NoValidScheme { shape: s1.name.clone(), rules: rule_names(&options.rules) };
     if all.is_empty() {
         return Err(no_scheme());
@@ -382,16 +403,21 @@ pub fn tile(s1: &Shape, s2: &Shape, top_k: usize, options: &SearchOptions) -> Re
         done.extend(finish(&all, &picks, s1, &s2, options).into_iter().map(|c| Candidate { mirrored, ..c }));
     }
     // Stable: ties keep the unmirrored, lower-index scheme first.
+    options.cancel.check().map_err(|_| SearchError::Cancelled)?;
     done.sort_by(|a, b| a.coupled.energy.total_cmp(&b.coupled.energy));
     let polished = if options.polish == 0 { 0 } else { options.polish.max(top_k).min(done.len()) };
     done[..polished].par_iter_mut().for_each(|c| {
-        polish(&mut c.coupled, &options.morph);
-        // Also before a trade: skipping it left swan/lily 0.313 and camel/dog 0.326 (not 0.295, 0.317).
-        flow_at_lambda(c, s1, options);
+        if !options.cancel.is_cancelled() {
+            polish(&mut c.coupled, &options.morph);
+            // Also before a trade: skipping it left swan/lily 0.313 and camel/dog 0.326 (not 0.295, 0.317).
+            flow_at_lambda(c, s1, options);
+        }
     });
+    options.cancel.check().map_err(|_| SearchError::Cancelled)?;
     done.sort_by(|a, b| a.coupled.energy.total_cmp(&b.coupled.energy));
     if !options.auto_lambdas.is_empty() {
         done[..polished].par_iter_mut().for_each(|c| trade(c, s1, options));
+        options.cancel.check().map_err(|_| SearchError::Cancelled)?;
         // The traded schemes first, by score; the rest keep their order.
         done[..polished].sort_by(|a, b| {
             target_score(&a.coupled)
@@ -444,6 +470,9 @@ fn trade(c: &mut Candidate, s1: &Shape, options: &SearchOptions) {
     let mut layout = c.scheme.layout.clone();
     let m = options.morph.match_points;
     for &lambda in &options.auto_lambdas {
+        if options.cancel.is_cancelled() {
+            return;
+        }
         let mut observe = |s: State| {
             let v = score(s.phi);
             if kept.as_ref().is_none_or(|k| v < k.0) {
@@ -500,6 +529,7 @@ pub fn suggest(
 ) -> Result<Vec<Suggestion>, SearchError> {
     options.validate()?;
     let all = schemes(s1, options);
+    options.cancel.check().map_err(|_| SearchError::Cancelled)?;
     if all.is_empty() {
         return Err(SearchError::NoValidScheme { shape: s1.name.clone(), rules: rule_names(&options.rules) });
     }
@@ -529,6 +559,7 @@ pub fn suggest(
             Some((li, Suggestion { shape: s2.clone(), energy: best.coupled.energy, best }))
         })
         .collect();
+    options.cancel.check().map_err(|_| SearchError::Cancelled)?;
     if ranked.is_empty() {
         return Err(SearchError::NoSuggestion { shape: s1.name.clone() });
     }
@@ -548,6 +579,7 @@ pub fn suggest(
             }
         }
     }
+    options.cancel.check().map_err(|_| SearchError::Cancelled)?;
     ranked[..refine].sort_by(order);
     Ok(ranked.into_iter().map(|(_, s)| s).collect())
 }
