@@ -210,9 +210,13 @@ mod tests {
             }).collect();
             let area = dualtile_geom::Polygon::from_points_unchecked(ring.clone()).area();
             let img = rasterize([ring.as_slice()], 64, 64);
-            // 8-bit rounding: at most half a grey level per touched pixel.
-            let touched = img.pixels.iter().filter(|&&g| g > 0 && g < 255).count() as f64;
-            prop_assert!((img.lit_pixels() - area).abs() <= touched / 510.0 + 1e-3,
+            // 8-bit rounding: at most half a grey level per pixel the outline passes through, including those
+            // whose sliver of coverage rounds to 0. A segment passes through at most |dx| + |dy| + 2 pixels.
+            let crossed: f64 = (0..n).map(|i| {
+                let d = ring[(i + 1) % n] - ring[i];
+                d.x.abs() + d.y.abs() + 2.0
+            }).sum();
+            prop_assert!((img.lit_pixels() - area).abs() <= crossed / 510.0 + 1e-3,
                 "lit {} vs area {area}", img.lit_pixels());
         }
     }
