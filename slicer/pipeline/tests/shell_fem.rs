@@ -85,3 +85,35 @@ fn a_coarse_sphere_shell_is_made_checked_and_published() {
     assert!(!mid.surface.triangles.is_empty());
     assert!(report.one_line().contains("FEM safety factor"), "{}", report.one_line());
 }
+
+#[test]
+#[ignore = "tiling and a shell on the shipped pebble model (release mode in CI)"]
+fn a_shell_job_on_an_uploaded_model_writes_one_closed_body_with_a_tunnel_per_extra_hole() {
+    let profiles = ProfileSet::builtin().unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let files = out.path().join("uploads");
+    std::fs::create_dir(&files).unwrap();
+    let model = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/pebble.obj");
+    std::fs::copy(model, files.join("pebble.obj")).unwrap();
+    let spec = SHELL
+        .replace("primitive = \"sphere:60\"", "model = \"pebble.obj\"")
+        .replace("tiles = 12", "tiles = 20")
+        .replace(
+            "[fem]\nfix = [\"z<=-27\"]   # the sphere is centred on the origin\nload = [\"force=0,0,-5@z>=27\"]\n",
+            "",
+        );
+    assert!(!spec.contains("[fem]"), "the FEM table was removed");
+    let published = out.path().join("out");
+    std::fs::create_dir(&published).unwrap();
+    let inputs = Inputs { files: &files, profiles: &profiles };
+    let report =
+        dualtile_pipeline::run(&design(&spec), &inputs, &published, Control::new(&|_| {}, &Cancel::never())).unwrap();
+    let shell = report.shell.as_ref().unwrap();
+    assert!(shell.tiles_cut > 0, "{shell:?}");
+    let mesh = dualtile_mesh::Mesh::read(&published.join("shell.stl")).unwrap();
+    let body = dualtile_shell::body_report(&mesh);
+    assert!(body.is_one_closed_outward_body(), "{body:?}");
+    // A closed wall with H holes: one hole makes a cup, each further one a handle.
+    assert_eq!(body.genus, shell.tiles_cut as i64 - 1, "{body:?} {shell:?}");
+    assert!(report.fem.is_none(), "no [fem] table, no strength check");
+}
