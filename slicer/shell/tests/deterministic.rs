@@ -1,27 +1,13 @@
 //! The same input gives byte-identical files: nothing written may depend on hash-map iteration order (which
 //! changes with every map's random seed, so two runs in one process already differ if it leaks).
+mod support;
+
 use std::collections::BTreeMap;
-use std::path::Path;
 
 use dualtile_fem::generate::icosphere;
 use dualtile_mesh::{Mesh, Vec3};
-use dualtile_shell::{
-    Primitive, Scale, Shell, ShellOptions, make_model_shell, make_shell, map_model, model_param_options, repair,
-};
-use dualtile_tiling::Tiling;
-
-fn tiling() -> Tiling {
-    Tiling::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/camel-dog.tiling.json")).unwrap()
-}
-
-fn coarse(tiles: usize) -> ShellOptions {
-    let mut options = ShellOptions::default();
-    options.scale = Scale::Tiles(tiles);
-    options.connector_width_mm = 1.5;
-    options.cut.edge_mm = 4.0;
-    options.render_px = 60;
-    options
-}
+use dualtile_shell::{Primitive, Shell, make_model_shell, make_shell, map_model, model_param_options, repair};
+use support::{coarse, tiling};
 
 /// Every file [`Shell::write`] writes, by name.
 fn written(shell: &Shell) -> BTreeMap<String, Vec<u8>> {

@@ -2,19 +2,35 @@
 use std::collections::HashMap;
 use std::path::Path;
 
-use dualtile_shell::{Primitive, cut, pattern};
-use dualtile_tiling::Tiling;
+use dualtile_shell::{MappedSurface, Primitive, Scale, ShellOptions, cut, pattern};
+
+mod support;
+
+/// The primitive `SPEC` (default sphere:60) on `EDGE` mm facets (default 4) with about `TILES` tiles (default 25).
+fn case_from_env() -> (String, MappedSurface, ShellOptions) {
+    let spec = std::env::var("SPEC").unwrap_or_else(|_| "sphere:60".into());
+    let edge: f64 = std::env::var("EDGE").map_or(4.0, |e| e.parse().unwrap());
+    let tiles: usize = std::env::var("TILES").map_or(25, |e| e.parse().unwrap());
+    let surface = Primitive::parse(&spec).unwrap().surface(edge);
+    (spec, surface, diag_options(tiles, edge))
+}
+
+/// About `tiles` tiles with 1.5 mm connectors, cut on `edge` mm facets.
+fn diag_options(tiles: usize, edge: f64) -> ShellOptions {
+    let mut options = ShellOptions::default();
+    options.scale = Scale::Tiles(tiles);
+    options.connector_width_mm = 1.5;
+    options.cut.edge_mm = edge;
+    options
+}
 
 #[test]
 #[ignore = "diagnostic"]
 fn print_non_manifold_edges() {
-    let tiling = Tiling::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/camel-dog.tiling.json")).unwrap();
+    let tiling = support::tiling();
     for spec in ["sphere:60", "bowl:70", "vase:60x70"] {
         let surface = Primitive::parse(spec).unwrap().surface(4.0);
-        let mut options = dualtile_shell::ShellOptions::default();
-        options.scale = dualtile_shell::Scale::Tiles(25);
-        options.connector_width_mm = 1.5;
-        options.cut.edge_mm = 4.0;
+        let mut options = diag_options(25, 4.0);
         let p = dualtile_shell::choose_placement(&surface, &tiling, &options).unwrap();
         let pat = pattern::placed_pattern(&tiling, &p, &vec![1.5; tiling.tiling_vertices.len()]).unwrap();
         options.cut.bridge_mm = 1.5;
@@ -37,9 +53,9 @@ fn print_non_manifold_edges() {
 #[test]
 #[ignore = "diagnostic"]
 fn print_merged_holes_on_the_100_mm_sphere() {
-    let tiling = Tiling::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/camel-dog.tiling.json")).unwrap();
+    let tiling = support::tiling();
     let surface = Primitive::parse("sphere:100").unwrap().surface(2.0);
-    let mut options = dualtile_shell::ShellOptions::default();
+    let mut options = ShellOptions::default();
     options.connector_width_mm = 1.5;
     let p = dualtile_shell::choose_placement(&surface, &tiling, &options).unwrap();
     let pat = pattern::placed_pattern(&tiling, &p, &vec![1.5; tiling.tiling_vertices.len()]).unwrap();
@@ -105,15 +121,8 @@ fn print_merged_holes_on_the_100_mm_sphere() {
 #[test]
 #[ignore = "diagnostic"]
 fn print_holes_loops_and_genus() {
-    let tiling = Tiling::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/camel-dog.tiling.json")).unwrap();
-    let spec = std::env::var("SPEC").unwrap_or_else(|_| "sphere:60".into());
-    let edge: f64 = std::env::var("EDGE").map_or(4.0, |e| e.parse().unwrap());
-    let tiles: usize = std::env::var("TILES").map_or(25, |e| e.parse().unwrap());
-    let surface = Primitive::parse(&spec).unwrap().surface(edge);
-    let mut options = dualtile_shell::ShellOptions::default();
-    options.scale = dualtile_shell::Scale::Tiles(tiles);
-    options.connector_width_mm = 1.5;
-    options.cut.edge_mm = edge;
+    let tiling = support::tiling();
+    let (spec, surface, options) = case_from_env();
     let shell = dualtile_shell::make_shell(&surface, &tiling, &options).unwrap();
     if let Ok(dir) = std::env::var("OUT") {
         shell.write(Path::new(&dir), 400).unwrap();
@@ -128,15 +137,8 @@ fn print_holes_loops_and_genus() {
 #[test]
 #[ignore = "diagnostic"]
 fn print_where_loops_merge() {
-    let tiling = Tiling::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/camel-dog.tiling.json")).unwrap();
-    let spec = std::env::var("SPEC").unwrap_or_else(|_| "sphere:60".into());
-    let edge: f64 = std::env::var("EDGE").map_or(4.0, |e| e.parse().unwrap());
-    let tiles: usize = std::env::var("TILES").map_or(25, |e| e.parse().unwrap());
-    let surface = Primitive::parse(&spec).unwrap().surface(edge);
-    let mut options = dualtile_shell::ShellOptions::default();
-    options.scale = dualtile_shell::Scale::Tiles(tiles);
-    options.connector_width_mm = 1.5;
-    options.cut.edge_mm = edge;
+    let tiling = support::tiling();
+    let (_, surface, mut options) = case_from_env();
     let p = dualtile_shell::choose_placement(&surface, &tiling, &options).unwrap();
     let pat = pattern::placed_pattern(&tiling, &p, &vec![1.5; tiling.tiling_vertices.len()]).unwrap();
     options.cut.bridge_mm = 1.5;
@@ -189,7 +191,7 @@ fn print_where_loops_merge() {
 #[test]
 #[ignore = "diagnostic"]
 fn print_fabricate_by_scale() {
-    let tiling = Tiling::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/camel-dog.tiling.json")).unwrap();
+    let tiling = support::tiling();
     for k in 0..16 {
         let scale = 0.15 + 0.02 * f64::from(k);
         let mut o = dualtile_pattern::PatternOptions::with_width(1.5);

@@ -5,25 +5,13 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
 
+mod support;
+
 use dualtile_mesh::{Mesh, Vec3};
 use dualtile_shell::{
-    Scale, ShellOptions, body_report, load_model, make_model_shell, map_model, min_thickness, model_param_options,
-    parse_seam_direction,
+    Scale, ShellOptions, load_model, make_model_shell, map_model, model_param_options, parse_seam_direction,
 };
-use dualtile_tiling::Tiling;
-
-fn tiling() -> Tiling {
-    Tiling::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/camel-dog.tiling.json")).unwrap()
-}
-
-fn coarse(tiles: usize) -> ShellOptions {
-    let mut options = ShellOptions::default();
-    options.scale = Scale::Tiles(tiles);
-    options.connector_width_mm = 1.5;
-    options.cut.edge_mm = 4.0;
-    options.render_px = 120;
-    options
-}
+use support::{check_written_stl, coarse, tiling};
 
 fn icosphere(levels: usize) -> Mesh {
     let s = dualtile_fem::generate::icosphere(1.0, levels);
@@ -97,19 +85,6 @@ fn write_obj(mesh: &Mesh, path: &Path) {
     std::fs::write(path, text).unwrap();
 }
 
-/// Reads shell.stl back and checks what the issue asks of the written mesh; returns the thinnest wall.
-fn check_written(dir: &Path, wall: f64, tiles_cut: usize, rims: usize) -> f64 {
-    let mesh = Mesh::read(&dir.join("shell.stl")).unwrap();
-    let body = body_report(&mesh);
-    assert!(body.is_one_closed_outward_body(), "{body:?}");
-    // A wall with H holes through it and R rims of its own is a closed surface of genus H + R − 1 (one hole in a
-    // closed shell makes a cup, genus 0; each further hole a handle).
-    assert_eq!(body.genus, (tiles_cut + rims) as i64 - 1, "{body:?}");
-    let thinnest = min_thickness(&mesh, 3.0 * wall);
-    assert!(thinnest >= 0.95 * wall, "thinnest wall {thinnest} mm");
-    thinnest
-}
-
 fn json(dir: &Path) -> serde_json::Value {
     serde_json::from_slice(&std::fs::read(dir.join("shell.json")).unwrap()).unwrap()
 }
@@ -138,7 +113,7 @@ fn a_closed_pebble_read_from_obj_is_cut_along_its_bottom_seam_and_closed_again()
     let r = &shell.report;
     assert!(r.tiles_cut >= 8, "{r:?}");
     shell.write(&out, 120).unwrap();
-    check_written(&out, 1.2, r.tiles_cut, 0);
+    check_written_stl(&out, 1.2, r.tiles_cut, 0);
     // No hole comes within a connector width of the seam (in the plane, where the seam is the map's outline).
     let options = coarse(20);
     let widths = vec![options.connector_width_mm; tiling().tiling_vertices.len()];
@@ -197,7 +172,7 @@ fn an_open_saddle_read_from_stl_keeps_its_rim_with_side_walls() {
     assert!(r.tiles_cut >= 6, "{r:?}");
     let out = dir.path().join("out");
     shell.write(&out, 120).unwrap();
-    check_written(&out, 1.2, r.tiles_cut, 1);
+    check_written_stl(&out, 1.2, r.tiles_cut, 1);
     let report = json(&out);
     assert_eq!(report["model"]["closed"], false);
     assert!(mesh.vertices.len() < mesh.triangles.len(), "the soup was welded: {} vertices", mesh.vertices.len());
@@ -259,7 +234,7 @@ fn a_20k_face_pebble_with_150_tiles() {
         shell.write(Path::new(&keep), 400).unwrap();
     }
     let r = &shell.report;
-    let thinnest = check_written(dir.path(), 1.2, r.tiles_cut, 0);
+    let thinnest = check_written_stl(dir.path(), 1.2, r.tiles_cut, 0);
     println!(
         "pebble {} faces: parametrise {mapped:.2} s, cut + thicken {cut:.2} s; {} tiles cut, {} left solid ({} at the \
          seam), {:.1} cm³, thinnest wall {thinnest:.3} mm",

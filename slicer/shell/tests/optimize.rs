@@ -1,17 +1,13 @@
 //! The shell as the FEM loop's design: connectors re-cut wider, then the wall thickened, and the written shell
 //! still one closed body with a tunnel per hole.
-use std::path::Path;
+mod support;
 
 use dualtile_fem::enhance::Phase;
 use dualtile_fem::stage::StageOptions;
 use dualtile_fem::{Design, Elastic, LoadCase};
 use dualtile_mesh::Mesh;
 use dualtile_shell::{Primitive, Scale, ShellDesign, ShellOptions, body_report, optimize_shell};
-use dualtile_tiling::Tiling;
-
-fn tiling() -> Tiling {
-    Tiling::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/camel-dog.tiling.json")).unwrap()
-}
+use support::tiling;
 
 /// A lampshade with deliberately thin (0.4 mm) connectors.
 fn weak(tiles: usize, edge: f64) -> ShellOptions {

@@ -1,44 +1,9 @@
 //! End-to-end: a tiling and a primitive in, the written shell read back and checked.
-use std::path::Path;
+mod support;
 
 use dualtile_mesh::{Mesh, Vec3};
-use dualtile_shell::{
-    Primitive, Scale, ShellOptions, body_report, choose_placement, make_shell, min_thickness,
-    shell_with_connector_widths,
-};
-use dualtile_tiling::Tiling;
-
-fn tiling() -> Tiling {
-    Tiling::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/camel-dog.tiling.json")).unwrap()
-}
-
-fn coarse(tiles: usize) -> ShellOptions {
-    let mut options = ShellOptions::default();
-    options.scale = Scale::Tiles(tiles);
-    // Bridges at least as wide as the wall, as on the FDM profiles, so the thinnest material is the wall.
-    options.connector_width_mm = 1.5;
-    options.cut.edge_mm = 4.0;
-    options.render_px = 120;
-    options
-}
-
-/// Reads the STL back and checks what the issue asks of the written mesh.
-fn check_written(dir: &Path, wall: f64, tiles_cut: usize, rims: usize) {
-    let mesh = Mesh::read(&dir.join("shell.stl")).unwrap();
-    let body = body_report(&mesh);
-    assert!(body.is_one_closed_outward_body(), "{body:?}");
-    // A wall with H holes through it and R rims of its own is a closed surface of genus H + R − 1.
-    assert_eq!(body.genus, (tiles_cut + rims) as i64 - 1, "{body:?}");
-    let thinnest = min_thickness(&mesh, 3.0 * wall);
-    assert!(thinnest >= 0.95 * wall, "thinnest wall {thinnest} mm");
-    let three = Mesh::read(&dir.join("shell.3mf")).unwrap();
-    assert_eq!(three.triangles.len(), mesh.triangles.len());
-    let mid = dualtile_fem::MidSurface::read(&dir.join("midsurface.json")).unwrap();
-    assert!(!mid.connectors.is_empty());
-    assert!(mid.thickness_mm.iter().all(|&t| (t - wall).abs() < 1e-12));
-    let png = std::fs::read(dir.join("shell.png")).unwrap();
-    assert_eq!(&png[1..4], b"PNG");
-}
+use dualtile_shell::{Primitive, Scale, ShellOptions, choose_placement, make_shell, shell_with_connector_widths};
+use support::{check_written, coarse, tiling};
 
 #[test]
 fn an_open_cylinder_lampshade_becomes_one_closed_shell_with_a_tunnel_per_tile() {
