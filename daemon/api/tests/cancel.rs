@@ -18,19 +18,6 @@ fn panel(name: &str) -> String {
     )
 }
 
-async fn submit(daemon: &Daemon, body: String) -> i64 {
-    let response = daemon
-        .http
-        .post(daemon.url("/api/jobs"))
-        .header("content-type", "application/json")
-        .body(body)
-        .send()
-        .await
-        .unwrap();
-    assert_eq!(response.status(), 201);
-    response.json::<serde_json::Value>().await.unwrap()["id"].as_i64().unwrap()
-}
-
 /// Every entry of the job's folder, hidden ones (a run's staging folder) included.
 fn entries(daemon: &Daemon, id: i64) -> Vec<String> {
     let dir = daemon.data.path().join("jobs").join(id.to_string());
@@ -41,8 +28,8 @@ fn entries(daemon: &Daemon, id: i64) -> Vec<String> {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn cancelling_a_computing_job_stops_its_worker_promptly_and_publishes_nothing() {
     let daemon = Daemon::start_configured(vec![sim("sim", 0)], fabrication(), |_| {}, |o| o.workers = 1).await;
-    let first = submit(&daemon, panel("first")).await;
-    let second = submit(&daemon, panel("second")).await;
+    let first = daemon.submit_accepted(panel("first")).await;
+    let second = daemon.submit_accepted(panel("second")).await;
     daemon.wait_job(first, None, |j| state(j) == "computing").await;
     // The run has begun when its staging folder exists; let the search get going.
     let start = Instant::now();

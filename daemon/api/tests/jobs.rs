@@ -73,17 +73,8 @@ async fn a_print_job_goes_queued_ready_printing_done_and_every_command_reaches_t
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_design_job_is_computed_then_printed() {
     let daemon = Daemon::start_with(vec![sim("sim", 0)], Arc::new(TestPipeline), |_| {}).await;
-    let response = daemon
-        .http
-        .post(daemon.url("/api/jobs"))
-        .header("content-type", "application/json")
-        .body(DESIGN)
-        .send()
-        .await
-        .unwrap();
-    assert_eq!(response.status(), 201);
-    let job: serde_json::Value = response.json().await.unwrap();
-    let job = daemon.wait_job(job["id"].as_i64().unwrap(), None, |j| state(j) == "done").await;
+    let id = daemon.submit_accepted(DESIGN).await;
+    let job = daemon.wait_job(id, None, |j| state(j) == "done").await;
     assert_eq!(job["artifacts"], serde_json::json!(["preview.svg", "print.gcode"]));
     assert_eq!(daemon.sim_log("sim")[0], "M104 S215");
     let svg =
@@ -109,16 +100,8 @@ async fn a_target_whose_stages_are_missing_is_refused_at_submission_and_nothing_
         let body = format!(
             r#"{{"kind": "design", "name": "x", "shapes": ["camel", "dog"], "target": {target}, "profile": "{profile}", "material": "{material}"}}"#
         );
-        let response = daemon
-            .http
-            .post(daemon.url("/api/jobs"))
-            .header("content-type", "application/json")
-            .body(body)
-            .send()
-            .await
-            .unwrap();
-        assert_eq!(response.status(), 422, "{kind}");
-        let error: serde_json::Value = response.json().await.unwrap();
+        let (status, error) = daemon.submit_json(body).await;
+        assert_eq!(status, 422, "{kind}");
         assert_eq!(error["field"], "target.kind", "{error}");
         assert!(error["error"].as_str().unwrap().contains(&format!("`{kind}` target")), "{error}");
     }
@@ -134,17 +117,7 @@ async fn a_tiling_job_is_computed_by_the_real_pipeline_with_stage_progress() {
     let body = r#"{"kind": "design", "name": "camel dog", "shapes": ["camel", "dog"],
         "target": {"kind": "tiling"}, "profile": "prusa-mk3s", "material": "pla",
         "options": {"tiling": {"rule": "flip1"}}}"#;
-    let response = daemon
-        .http
-        .post(daemon.url("/api/jobs"))
-        .header("content-type", "application/json")
-        .body(body)
-        .send()
-        .await
-        .unwrap();
-    assert_eq!(response.status(), 201);
-    let job: serde_json::Value = response.json().await.unwrap();
-    let id = job["id"].as_i64().unwrap();
+    let id = daemon.submit_accepted(body).await;
     let job = daemon.wait_job(id, None, |j| state(j) == "done" || state(j) == "failed").await;
     assert_eq!(state(&job), "done", "{job}");
     assert_eq!(job["artifacts"], serde_json::json!(["report.json", "tiling.json", "tiling.png", "tiling.svg"]));

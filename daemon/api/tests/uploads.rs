@@ -153,25 +153,11 @@ async fn malformed_oversized_and_hostile_uploads_are_refused_and_leave_nothing()
     for (content_type, body) in
         [("text/plain", "kind = \"print\""), ("application/json", "{\"kind\": 3}"), ("application/json", "[1")]
     {
-        let response = daemon
-            .http
-            .post(daemon.url("/api/jobs"))
-            .header("content-type", content_type)
-            .body(body)
-            .send()
-            .await
-            .unwrap();
-        assert!(response.status().is_client_error(), "{content_type} {body}: {}", response.status());
+        let (status, _) = daemon.post_body("/api/jobs", content_type, body).await;
+        assert!((400..500).contains(&status), "{content_type} {body}: {status}");
     }
-    let response = daemon
-        .http
-        .post(daemon.url("/api/files/local"))
-        .header("content-type", "application/json")
-        .body("{}")
-        .send()
-        .await
-        .unwrap();
-    assert!(response.status().is_client_error());
+    let (status, _) = daemon.post_body("/api/files/local", "application/json", "{}").await;
+    assert!((400..500).contains(&status), "{status}");
 
     let (_, list) = daemon.get("/api/jobs", None).await;
     assert_eq!(list["jobs"], serde_json::json!([]));
@@ -191,27 +177,11 @@ async fn spec_errors_name_the_field() {
     let daemon = Daemon::start(vec![sim("sim", 0)]).await;
     let bad = r#"{"kind": "design", "name": "x", "shapes": ["camel"], "target": {"kind": "panel"},
         "profile": "generic-co2-40w", "material": "pla"}"#;
-    let response = daemon
-        .http
-        .post(daemon.url("/api/jobs"))
-        .header("content-type", "application/json")
-        .body(bad)
-        .send()
-        .await
-        .unwrap();
-    assert_eq!(response.status(), 422);
-    let body: serde_json::Value = response.json().await.unwrap();
+    let (status, body) = daemon.submit_json(bad).await;
+    assert_eq!(status, 422);
     assert_eq!(body["field"], "profile", "{body}");
     let bad = r#"{"kind": "design", "name": "x", "shapes": [], "target": {"kind": "panel"}, "profile": "prusa-mk3s", "material": "pla", "copies": 0}"#;
-    let response = daemon
-        .http
-        .post(daemon.url("/api/jobs"))
-        .header("content-type", "application/json")
-        .body(bad)
-        .send()
-        .await
-        .unwrap();
-    let body: serde_json::Value = response.json().await.unwrap();
+    let (_, body) = daemon.submit_json(bad).await;
     let fields: Vec<_> =
         body["errors"].as_array().unwrap().iter().map(|e| e["field"].as_str().unwrap().to_owned()).collect();
     assert_eq!(fields, ["copies", "shapes"], "{body}");

@@ -85,23 +85,28 @@ impl Daemon {
     }
 
     pub async fn get(&self, path: &str, key: Option<&str>) -> (u16, Value) {
-        let mut request = self.http.get(self.url(path));
-        if let Some(key) = key {
-            request = request.header("X-Api-Key", key);
-        }
-        let response = request.send().await.unwrap();
-        let status = response.status().as_u16();
-        (status, response.json().await.unwrap_or(Value::Null))
+        reply(self.http.get(self.url(path)), key).await
     }
 
     pub async fn post(&self, path: &str, key: Option<&str>) -> (u16, Value) {
-        let mut request = self.http.post(self.url(path));
-        if let Some(key) = key {
-            request = request.header("X-Api-Key", key);
-        }
-        let response = request.send().await.unwrap();
-        let status = response.status().as_u16();
-        (status, response.json().await.unwrap_or(Value::Null))
+        reply(self.http.post(self.url(path)), key).await
+    }
+
+    /// POST `body` to `path` as `content_type`.
+    pub async fn post_body(&self, path: &str, content_type: &str, body: impl Into<reqwest::Body>) -> (u16, Value) {
+        reply(self.http.post(self.url(path)).header("content-type", content_type).body(body), None).await
+    }
+
+    /// Submit a job spec as JSON.
+    pub async fn submit_json(&self, spec: impl Into<reqwest::Body>) -> (u16, Value) {
+        self.post_body("/api/jobs", "application/json", spec).await
+    }
+
+    /// Submit a job spec as JSON that the daemon must accept; the new job's id.
+    pub async fn submit_accepted(&self, spec: impl Into<reqwest::Body>) -> i64 {
+        let (status, job) = self.submit_json(spec).await;
+        assert_eq!(status, 201);
+        job["id"].as_i64().unwrap()
     }
 
     /// Submit a print job: spec and G-code as multipart.
@@ -123,13 +128,7 @@ impl Daemon {
         form: reqwest::multipart::Form,
         key: Option<&str>,
     ) -> (u16, Value) {
-        let mut request = request.multipart(form);
-        if let Some(key) = key {
-            request = request.header("X-Api-Key", key);
-        }
-        let response = request.send().await.unwrap();
-        let status = response.status().as_u16();
-        (status, response.json().await.unwrap_or(Value::Null))
+        reply(request.multipart(form), key).await
     }
 
     /// Poll job `id` until `done(job)` holds; panics after 20 s.
@@ -151,6 +150,17 @@ impl Daemon {
             running.shutdown().await;
         }
     }
+}
+
+/// Send `request`, as the user with `key` if given: the status and the JSON reply (`Null` if it is not JSON).
+async fn reply(request: reqwest::RequestBuilder, key: Option<&str>) -> (u16, Value) {
+    let request = match key {
+        Some(key) => request.header("X-Api-Key", key),
+        None => request,
+    };
+    let response = request.send().await.unwrap();
+    let status = response.status().as_u16();
+    (status, response.json().await.unwrap_or(Value::Null))
 }
 
 /// `lines` G-code moves after a heat-up, each distinct so order can be checked.
