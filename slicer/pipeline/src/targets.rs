@@ -105,6 +105,26 @@ pub fn panel(
     Ok(report)
 }
 
+/// How a target builds the error for a user-fixable problem of `stage` in spec field `field`.
+fn input_error(stage: Stage) -> impl Fn(&str, String) -> PipelineError {
+    move |field, message| PipelineError::Input { stage, field: field.into(), message }
+}
+
+/// Lets `write` fill a folder of `stage`'s files, staged into the job's output and listed in `report`. A writer
+/// that fails is the stage's fault, not the user's.
+fn write_stage_files<T, E: std::fmt::Display>(
+    stage: Stage,
+    job: &Resolved<'_>,
+    report: &mut Report,
+    write: impl FnOnce(&std::path::Path) -> Result<T, E>,
+) -> Result<(), PipelineError> {
+    let files = job
+        .out
+        .write_dir(|dir| write(dir).map(|_| ()).map_err(|e| PipelineError::Stage { stage, message: e.to_string() }))?;
+    report.artifacts.extend(files);
+    Ok(())
+}
+
 /// `shell`: the tiling, laid over `target.primitive` with its hollow tiles cut through a wall as thick as the
 /// profile's: shell.stl/3mf/json/png and midsurface.json; then the `[fem]` check if asked, and the machine stage
 /// when the job is printed. `[options.shell]` sets the tile count and mesh size.
@@ -116,8 +136,7 @@ pub fn shell(
 ) -> Result<Report, PipelineError> {
     let (tiling, mut report) = tiled(spec, inputs, job, run)?;
     run.begin(Stage::Shell)?;
-    let input =
-        |field: &str, message: String| PipelineError::Input { stage: Stage::Shell, field: field.into(), message };
+    let input = input_error(Stage::Shell);
     let fabrication = job.printer.profile.fabrication();
     let mut options = dualtile_shell::ShellOptions::default();
     options.wall_mm = fabrication.wall_thickness_mm;
@@ -158,13 +177,7 @@ pub fn shell(
         e => PipelineError::Stage { stage: Stage::Shell, message: e.to_string() },
     })?;
     run.check()?;
-    let render_px = options.render_px;
-    let files = job.out.write_dir(|dir| {
-        made.write(dir, render_px)
-            .map(|_| ())
-            .map_err(|e| PipelineError::Stage { stage: Stage::Shell, message: e.to_string() })
-    })?;
-    report.artifacts.extend(files);
+    write_stage_files(Stage::Shell, job, &mut report, |dir| made.write(dir, options.render_px))?;
     let r = &made.report;
     report.shell = Some(crate::report::ShellSummary {
         tiles_cut: r.tiles_cut,
@@ -195,7 +208,7 @@ fn fem(
     use dualtile_fem::{FemError, StageError};
     let Some(f) = &spec.fem else { return Ok(()) };
     run.begin(Stage::Fem)?;
-    let input = |field: &str, message: String| PipelineError::Input { stage: Stage::Fem, field: field.into(), message };
+    let input = input_error(Stage::Fem);
     let elastic = dualtile_fem::Elastic::from_material(&spec.material, &job.material.profile)
         .map_err(|e| input("material", e.to_string()))?;
     let case = dualtile_fem::LoadCase::parse(&f.fix, &f.load).map_err(|e| input("fem", e.to_string()))?;
@@ -212,12 +225,9 @@ fn fem(
         e => PipelineError::Stage { stage: Stage::Fem, message: e.to_string() },
     })?;
     run.check()?;
-    let files = job.out.write_dir(|dir| {
+    write_stage_files(Stage::Fem, job, report, |dir| {
         dualtile_fem::stage::write(dir, &outcome, f.optimize.then_some(mid), &options.render)
-            .map(|_| ())
-            .map_err(|e| PipelineError::Stage { stage: Stage::Fem, message: e.to_string() })
     })?;
-    report.artifacts.extend(files);
     let r = &outcome.json.report;
     report.fem = Some(crate::report::FemSummary {
         safety_factor: r.safety_factor,
@@ -241,8 +251,7 @@ pub fn laser(
 ) -> Result<Report, PipelineError> {
     let (tiling, mut report) = tiled(spec, inputs, job, run)?;
     run.begin(Stage::Laser)?;
-    let input =
-        |field: &str, message: String| PipelineError::Input { stage: Stage::Laser, field: field.into(), message };
+    let input = input_error(Stage::Laser);
     let (Printer::Laser(cutter), Material::Sheet(sheet)) = (&job.printer.profile, &job.material.profile) else {
         return Err(input(
             "profile",
