@@ -33,26 +33,40 @@ impl PeriodicPattern {
             min: window.min - period_box.max.max(Point::ZERO) - period_box.size(),
             max: window.max - period_box.min.min(Point::ZERO) + period_box.size(),
         };
-        let to_lattice = |p: Point| Point::new(p.perp_dot(b) / det, a.perp_dot(p) / det);
-        let corners =
-            [grown.min, Point::new(grown.max.x, grown.min.y), grown.max, Point::new(grown.min.x, grown.max.y)]
-                .map(to_lattice);
-        let lo = corners.iter().fold(Point::splat(f64::INFINITY), |m, c| m.min(*c)).floor();
-        let hi = corners.iter().fold(Point::splat(f64::NEG_INFINITY), |m, c| m.max(*c)).ceil();
         let mut out = Vec::new();
-        for i in lo.x as i64..=hi.x as i64 {
-            for j in lo.y as i64..=hi.y as i64 {
-                let offset = a * i as f64 + b * j as f64;
-                for island in &self.islands {
-                    let placed_box = BoundingBox { min: island.bbox().min + offset, max: island.bbox().max + offset };
-                    if placed_box.overlaps(&window) {
-                        out.push(island.translated(offset));
-                    }
+        for (_, offset) in lattice_translations(self.lattice, grown) {
+            for island in &self.islands {
+                let placed_box = BoundingBox { min: island.bbox().min + offset, max: island.bbox().max + offset };
+                if placed_box.overlaps(&window) {
+                    out.push(island.translated(offset));
                 }
             }
         }
         out
     }
+}
+
+/// Every lattice translation `a·i + b·j` (with its `(i, j)`) whose lattice coordinates lie within those of `reach`'s
+/// corners, rounded outwards, in the order i, then j. A superset of the translations inside `reach`: callers keep
+/// their own exact test. Nothing for a degenerate lattice.
+pub fn lattice_translations(lattice: [Point; 2], reach: BoundingBox) -> Vec<((i64, i64), Point)> {
+    let [a, b] = lattice;
+    let det = a.perp_dot(b);
+    if det == 0.0 || reach.is_empty() {
+        return Vec::new();
+    }
+    let to_lattice = |p: Point| Point::new(p.perp_dot(b) / det, a.perp_dot(p) / det);
+    let corners = [reach.min, Point::new(reach.max.x, reach.min.y), reach.max, Point::new(reach.min.x, reach.max.y)]
+        .map(to_lattice);
+    let lo = corners.iter().fold(Point::splat(f64::INFINITY), |m, c| m.min(*c)).floor();
+    let hi = corners.iter().fold(Point::splat(f64::NEG_INFINITY), |m, c| m.max(*c)).ceil();
+    let mut out = Vec::new();
+    for i in lo.x as i64..=hi.x as i64 {
+        for j in lo.y as i64..=hi.y as i64 {
+            out.push(((i, j), a * i as f64 + b * j as f64));
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -109,5 +123,25 @@ mod tests {
             islands: vec![square(Point::ZERO, 0.2)],
         };
         assert!(pattern.instances_within(BoundingBox { min: Point::ZERO, max: Point::splat(5.0) }).is_empty());
+    }
+
+    #[test]
+    fn lattice_translations_cover_every_lattice_point_of_the_box_on_a_skewed_lattice() {
+        let lattice = [Point::new(7.0, 1.5), Point::new(-2.0, 5.5)];
+        let reach = BoundingBox { min: Point::new(-13.0, -4.0), max: Point::new(21.0, 17.0) };
+        let found = lattice_translations(lattice, reach);
+        let inside = |o: &Point| reach.contains(*o);
+        for i in -20..=20_i64 {
+            for j in -20..=20_i64 {
+                let o = lattice[0] * i as f64 + lattice[1] * j as f64;
+                if inside(&o) {
+                    assert!(found.contains(&((i, j), o)), "({i}, {j}) at {o} is missing");
+                }
+            }
+        }
+        let mut order = found.iter().map(|(ij, _)| *ij).collect::<Vec<_>>();
+        order.sort_unstable();
+        assert_eq!(order, found.iter().map(|(ij, _)| *ij).collect::<Vec<_>>(), "i, then j");
+        assert!(lattice_translations([Point::new(1.0, 2.0), Point::new(2.0, 4.0)], reach).is_empty(), "degenerate");
     }
 }

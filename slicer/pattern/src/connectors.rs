@@ -26,7 +26,7 @@
 use std::f64::consts::TAU;
 
 use dualtile_geom::tolerance::POINT_EPS_MM;
-use dualtile_geom::{BoundingBox, DAffine2, Join, PeriodicPattern, Point, Polygon, Region};
+use dualtile_geom::{BoundingBox, DAffine2, Join, PeriodicPattern, Point, Polygon, Region, lattice_translations};
 use dualtile_profiles::{Material, Printer};
 use dualtile_tiling::{TileKind, Tiling};
 use serde::{Deserialize, Serialize};
@@ -195,28 +195,12 @@ pub(crate) fn disc(centre: Point, radius: f64, max_error_mm: f64) -> Polygon {
 /// Lattice translations (with their indices) that move something with bounding
 /// box `item` onto `window`.
 pub(crate) fn lattice_offsets(lattice: [Point; 2], item: BoundingBox, window: BoundingBox) -> Vec<((i64, i64), Point)> {
-    let [a, b] = lattice;
-    let det = a.perp_dot(b);
-    if item.is_empty() || window.is_empty() || det == 0.0 {
+    if item.is_empty() || window.is_empty() {
         return Vec::new();
     }
     // Offsets o with item + o overlapping window form this box.
     let reach = BoundingBox { min: window.min - item.max, max: window.max - item.min };
-    let to_lattice = |p: Point| Point::new(p.perp_dot(b) / det, a.perp_dot(p) / det);
-    let corners = [reach.min, Point::new(reach.max.x, reach.min.y), reach.max, Point::new(reach.min.x, reach.max.y)]
-        .map(to_lattice);
-    let lo = corners.iter().fold(Point::splat(f64::INFINITY), |m, c| m.min(*c)).floor();
-    let hi = corners.iter().fold(Point::splat(f64::NEG_INFINITY), |m, c| m.max(*c)).ceil();
-    let mut out = Vec::new();
-    for i in lo.x as i64..=hi.x as i64 {
-        for j in lo.y as i64..=hi.y as i64 {
-            let offset = a * i as f64 + b * j as f64;
-            if reach.contains(offset) {
-                out.push(((i, j), offset));
-            }
-        }
-    }
-    out
+    lattice_translations(lattice, reach).into_iter().filter(|&(_, offset)| reach.contains(offset)).collect()
 }
 
 /// Per vertex, the widest width asked for any entry that is the same point modulo the lattice.

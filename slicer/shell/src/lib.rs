@@ -26,7 +26,7 @@ mod revolve;
 pub mod surface;
 pub mod thicken;
 
-use dualtile_geom::{BoundingBox, DAffine2, PeriodicPattern, Point};
+use dualtile_geom::{BoundingBox, DAffine2, PeriodicPattern, Point, lattice_translations};
 use dualtile_mesh::{Mesh, Vec3};
 use dualtile_tiling::Tiling;
 use serde::Serialize;
@@ -246,27 +246,18 @@ fn uv_bounds(surface: &MappedSurface) -> BoundingBox {
 /// wrapping map a copy on `u = period` is the one on `u = 0` and is left out.
 fn replicate(points: &[Point], lattice: [Point; 2], surface: &MappedSurface) -> (Vec<Point>, Vec<usize>) {
     let window = uv_bounds(surface);
-    let [a, b] = lattice;
-    let det = a.perp_dot(b);
     let (mut out, mut index) = (Vec::new(), Vec::new());
-    if det.abs() < 1e-12 || window.is_empty() {
+    if lattice[0].perp_dot(lattice[1]).abs() < 1e-12 || window.is_empty() {
         return (out, index);
     }
-    let to_lattice = |p: Point| Point::new(p.perp_dot(b) / det, a.perp_dot(p) / det);
-    let corners =
-        [window.min, Point::new(window.max.x, window.min.y), window.max, Point::new(window.min.x, window.max.y)];
     for (k, &p) in points.iter().enumerate() {
-        let ls: Vec<Point> = corners.iter().map(|&c| to_lattice(c - p)).collect();
-        let lo = ls.iter().fold(Point::splat(f64::INFINITY), |m, c| m.min(*c)).floor();
-        let hi = ls.iter().fold(Point::splat(f64::NEG_INFINITY), |m, c| m.max(*c)).ceil();
-        for i in lo.x as i64..=hi.x as i64 {
-            for j in lo.y as i64..=hi.y as i64 {
-                let q = p + a * i as f64 + b * j as f64;
-                let repeated = surface.u_period.is_some_and(|period| q.x >= period - 1e-9);
-                if window.contains(q) && !repeated {
-                    out.push(q);
-                    index.push(k);
-                }
+        let reach = BoundingBox { min: window.min - p, max: window.max - p };
+        for (_, offset) in lattice_translations(lattice, reach) {
+            let q = p + offset;
+            let repeated = surface.u_period.is_some_and(|period| q.x >= period - 1e-9);
+            if window.contains(q) && !repeated {
+                out.push(q);
+                index.push(k);
             }
         }
     }
