@@ -56,7 +56,7 @@ fn main() {
         ),
     ];
     println!(
-        "{:<13} {:<9} {:>7} {:>7} {:>8} {:>9} {:>10} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9} {:>7} {:>4}",
+        "{:<13} {:<9} {:>7} {:>7} {:>8} {:>9} {:>10} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9} {:>7} {:>4} {:>5}",
         "case",
         "order",
         "tets",
@@ -71,7 +71,8 @@ fn main() {
         "total_s",
         "vM_MPa",
         "GFlop",
-        "cg"
+        "cg",
+        "sep"
     );
     for (name, order, make) in &cases {
         let label = format!("{name}-{order:?}").to_lowercase();
@@ -89,10 +90,14 @@ fn main() {
             o.solver.ordering = serde_json::from_str(&format!("\"{ordering}\"")).expect("ordering");
             o.solver.precision = serde_json::from_str(&format!("\"{precision}\"")).expect("precision");
         }
+        // DUALTILE_FEM_SPLIT_MIN_DOFS=N moves the two-domain threshold (a huge N turns it off).
+        if let Ok(v) = std::env::var("DUALTILE_FEM_SPLIT_MIN_DOFS") {
+            o.solver.split_min_dofs = v.parse().expect("DUALTILE_FEM_SPLIT_MIN_DOFS=N");
+        }
         let a = analyse(&mesh, &case, &Elastic::pla(), &o).expect("bench case solves");
         let s = a.report.stats;
         println!(
-            "{:<13} {:<9} {:>7} {:>7} {:>8} {:>9} {:>10} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>9.3} {:>7.2} {:>4}",
+            "{:<13} {:<9} {:>7} {:>7} {:>8} {:>9} {:>10} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>9.3} {:>7.2} {:>4} {:>5}",
             name,
             format!("{order:?}").to_lowercase(),
             s.elements,
@@ -107,7 +112,8 @@ fn main() {
             s.total_s,
             a.report.max_von_mises_mpa,
             s.factor_flops * 1e-9,
-            s.iterations
+            s.iterations,
+            s.separator_dofs
         );
     }
 }

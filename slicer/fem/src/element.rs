@@ -85,8 +85,9 @@ pub fn stiffness(g: &[[f64; 3]; 4], volume: f64, quadratic: bool, lame: Lame, k:
     let mut dn = [[0.0; 3]; 10];
     for &l in points {
         shape_gradients(g, l, quadratic, &mut dn);
+        // K is symmetric: the blocks with b ≥ a are integrated, the others mirrored below.
         for a in 0..n {
-            for b in 0..n {
+            for b in a..n {
                 let ga = dn[a];
                 let gb = dn[b];
                 let d = dot(ga, gb) * lame.mu;
@@ -100,6 +101,13 @@ pub fn stiffness(g: &[[f64; 3]; 4], volume: f64, quadratic: bool, lame: Lame, k:
                         k[row + j] += weight * v;
                     }
                 }
+            }
+        }
+    }
+    for r in 0..dim {
+        for c in (r / 3 * 3)..dim {
+            if c / 3 > r / 3 {
+                k[c * dim + r] = k[r * dim + c];
             }
         }
     }

@@ -22,6 +22,8 @@ use faer::{Conj, Mat, Side};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+mod split;
+
 use crate::error::FemError;
 use crate::tolerance::RESIDUAL_REL;
 
@@ -51,6 +53,7 @@ pub enum Precision {
 
 /// Options of [`crate::solve::solve_with`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 #[non_exhaustive]
 pub struct SolverOptions {
     pub ordering: Ordering,
@@ -63,6 +66,15 @@ pub struct SolverOptions {
     /// below it the CG steps cost more than single precision saves (bench: 6.9 G, 1.43 s direct against 1.68 s
     /// mixed; 95 G, 13.9 s against 10.1 s).
     pub mixed_min_flops: f64,
+    /// With [`Precision::Mixed`], systems of at least this many unknowns are first tried with the two-domain
+    /// preconditioner (`split.rs`: the halves factorised in parallel), the whole-matrix path being the fallback.
+    /// Default 100 000; `usize::MAX` turns it off.
+    pub split_min_dofs: usize,
+    /// The two-domain solve is taken only when the larger half's factorisation needs this many times fewer
+    /// multiply-adds than the whole matrix's (AMD's estimate). Default 1.25: on 2 cores 58 G against 95 G on the
+    /// bench's 50k shell took 2.6–3.0 s against 5.0 s, while 141 G against 137 G on the two-layer shell and 219 G
+    /// against 264 G on the solid box were slower than the whole.
+    pub split_min_advantage: f64,
 }
 
 impl Default for SolverOptions {
@@ -73,6 +85,8 @@ impl Default for SolverOptions {
             cg_tolerance: 1e-10,
             cg_max_iterations: 60,
             mixed_min_flops: 2e10,
+            split_min_dofs: 100_000,
+            split_min_advantage: 1.25,
         }
     }
 }
@@ -100,6 +114,7 @@ pub(crate) struct Solved {
     pub numeric_s: f64,
     pub solve_s: f64,
     pub iterations: usize,
+    pub separator_dofs: usize,
 }
 
 fn solver_err(what: &str, e: &dyn std::fmt::Debug) -> FemError {
@@ -112,11 +127,26 @@ fn solver_err(what: &str, e: &dyn std::fmt::Debug) -> FemError {
 pub(crate) fn factor_and_solve(k: &Lower<'_>, f: &[f64], options: &SolverOptions) -> Result<Solved, FemError> {
     let n = f.len();
     let t0 = Instant::now();
-    let pattern = SymbolicSparseColMat::<u32>::new_checked(n, n, k.col_ptr.to_vec(), None, k.row_idx.to_vec());
-    let perm = match options.ordering {
-        Ordering::ScalarAmd => None,
-        Ordering::NodeAmd => Some(node_amd(k, n)?),
+    let (perm, prepared) = match options.ordering {
+        Ordering::ScalarAmd => (None, None),
+        Ordering::NodeAmd if options.precision == Precision::Mixed && n >= options.split_min_dofs => {
+            let (whole, prepared) = rayon::join(|| node_amd(k, n), || split::prepare(k, n));
+            (Some(whole?), prepared)
+        }
+        Ordering::NodeAmd => (Some(node_amd(k, n)?), None),
     };
+    if let (Some((_, _, whole_flops)), Some(prepared)) = (&perm, prepared) {
+        // The halves run side by side, but the split costs a Schur complement and usually a few more multiply-
+        // adds in all: it is taken when the larger half is clearly cheaper than the whole.
+        if prepared.larger_half_flops() * options.split_min_advantage < *whole_flops {
+            if let Some(mut solved) = prepared.solve(k, f, options) {
+                solved.symbolic_s = t0.elapsed().as_secs_f64() - solved.numeric_s - solved.solve_s;
+                return Ok(solved);
+            }
+        }
+    }
+    let pattern = SymbolicSparseColMat::<u32>::new_checked(n, n, k.col_ptr.to_vec(), None, k.row_idx.to_vec());
+    let perm = perm.map(|(fwd, inv, _)| (fwd, inv));
     let ordering = match &perm {
         None => SymmetricOrdering::Amd,
         Some((fwd, inv)) => SymmetricOrdering::Custom(PermRef::new_checked(fwd, inv, n)),
@@ -135,6 +165,7 @@ pub(crate) fn factor_and_solve(k: &Lower<'_>, f: &[f64], options: &SolverOptions
         numeric_s: 0.0,
         solve_s: 0.0,
         iterations: 0,
+        separator_dofs: 0,
     };
     if options.precision == Precision::Mixed && factor_flops >= options.mixed_min_flops {
         let t1 = Instant::now();
@@ -151,7 +182,7 @@ pub(crate) fn factor_and_solve(k: &Lower<'_>, f: &[f64], options: &SolverOptions
             })
             .collect();
         let k32 = SparseColMatRef::<u32, f32>::new(pattern.as_ref(), &values32);
-        let factored = factorise::<f32>(&symbolic, k32, MIXED_PIVOT_FLOOR);
+        let factored = factorise::<f32>(&symbolic, k32, MIXED_PIVOT_FLOOR, faer::get_global_parallelism());
         out.numeric_s = t1.elapsed().as_secs_f64();
         if let Ok(l32) = factored {
             let t2 = Instant::now();
@@ -176,7 +207,8 @@ pub(crate) fn factor_and_solve(k: &Lower<'_>, f: &[f64], options: &SolverOptions
         // Single precision was not enough for this matrix: the double-precision direct solve decides.
     }
     let t1 = Instant::now();
-    let l = factorise::<f64>(&symbolic, k_ref, 0.0).map_err(|detail| FemError::Singular { detail })?;
+    let l = factorise::<f64>(&symbolic, k_ref, 0.0, faer::get_global_parallelism())
+        .map_err(|detail| FemError::Singular { detail })?;
     out.numeric_s += t1.elapsed().as_secs_f64();
     let t2 = Instant::now();
     let mut rhs = Mat::<f64>::from_fn(n, 1, |i, _| f[i]);
@@ -215,8 +247,8 @@ fn factorise<T: faer::traits::ComplexField<Real = T> + Copy>(
     symbolic: &SymbolicCholesky<u32>,
     a: SparseColMatRef<'_, u32, T>,
     floor: f64,
+    par: faer::Par,
 ) -> Result<Vec<T>, String> {
-    let par = faer::get_global_parallelism();
     let mut values = Vec::new();
     values.try_reserve_exact(symbolic.len_val()).map_err(|e| format!("factor storage: {e}"))?;
     values.resize(symbolic.len_val(), T::zero_impl());
@@ -251,7 +283,9 @@ fn solve_in_place<T: faer::traits::ComplexField + Copy>(
 }
 
 /// AMD on the node graph, expanded to the unknowns (each node's unknowns consecutive, in their own order).
-fn node_amd(k: &Lower<'_>, n: usize) -> Result<(Vec<u32>, Vec<u32>), FemError> {
+/// AMD of the node graph expanded to the unknowns (forward and inverse permutations), with AMD's estimate of the
+/// factorisation's multiply-adds scaled from nodes to their unknowns.
+fn node_amd(k: &Lower<'_>, n: usize) -> Result<(Vec<u32>, Vec<u32>, f64), FemError> {
     let nodes: Vec<u32> = (0..k.node_count.len() as u32).filter(|&v| k.node_count[v as usize] > 0).collect();
     let mut compact = vec![u32::MAX; k.node_count.len()];
     for (i, &v) in nodes.iter().enumerate() {
@@ -271,8 +305,12 @@ fn node_amd(k: &Lower<'_>, n: usize) -> Result<(Vec<u32>, Vec<u32>), FemError> {
     let mut perm_inv = vec![0u32; m];
     let mut mem = MemBuffer::try_new(amd::order_scratch::<u32>(m, row_idx.len()))
         .map_err(|e| solver_err("ordering workspace", &e))?;
-    amd::order(&mut perm, &mut perm_inv, graph, amd::Control::default(), MemStack::new(&mut mem))
+    let count = amd::order(&mut perm, &mut perm_inv, graph, amd::Control::default(), MemStack::new(&mut mem))
         .map_err(|e| solver_err("node ordering", &e))?;
+    // A node column of c entries stands for d unknowns' columns of about d·c entries each: d³ c², with d the
+    // mean number of unknowns per node; AMD counts c(c+1)/2 per column.
+    let d = n as f64 / m.max(1) as f64;
+    let flops = 2.0 * d.powi(3) * count.n_mult_subs_ldl;
     let mut fwd = Vec::with_capacity(n);
     for &c in &perm {
         let v = nodes[c as usize] as usize;
@@ -282,7 +320,54 @@ fn node_amd(k: &Lower<'_>, n: usize) -> Result<(Vec<u32>, Vec<u32>), FemError> {
     for (i, &d) in fwd.iter().enumerate() {
         inv[d as usize] = i as u32;
     }
-    Ok((fwd, inv))
+    Ok((fwd, inv, flops))
+}
+
+/// The node graph of K: its nodes that carry unknowns (compact index → node) and their symmetric adjacency in CSR
+/// form over compact indices.
+pub(crate) struct NodeGraph {
+    pub nodes: Vec<u32>,
+    pub ptr: Vec<usize>,
+    pub adj: Vec<u32>,
+}
+
+impl NodeGraph {
+    pub fn new(k: &Lower<'_>) -> Self {
+        let nodes: Vec<u32> = (0..k.node_count.len() as u32).filter(|&v| k.node_count[v as usize] > 0).collect();
+        let mut compact = vec![u32::MAX; k.node_count.len()];
+        for (i, &v) in nodes.iter().enumerate() {
+            compact[v as usize] = i as u32;
+        }
+        let m = nodes.len();
+        // Both directions of every upper edge.
+        let mut degree = vec![0usize; m];
+        for (i, &v) in nodes.iter().enumerate() {
+            for &w in &k.up_node[k.up_ptr[v as usize]..k.up_ptr[v as usize + 1]] {
+                degree[i] += 1;
+                degree[compact[w as usize] as usize] += 1;
+            }
+        }
+        let mut ptr = vec![0usize; m + 1];
+        for i in 0..m {
+            ptr[i + 1] = ptr[i] + degree[i];
+        }
+        let mut fill = ptr.clone();
+        let mut adj = vec![0u32; ptr[m]];
+        for (i, &v) in nodes.iter().enumerate() {
+            for &w in &k.up_node[k.up_ptr[v as usize]..k.up_ptr[v as usize + 1]] {
+                let j = compact[w as usize] as usize;
+                adj[fill[i]] = j as u32;
+                fill[i] += 1;
+                adj[fill[j]] = i as u32;
+                fill[j] += 1;
+            }
+        }
+        Self { nodes, ptr, adj }
+    }
+
+    pub fn graph(&self) -> crate::dissection::Graph<'_> {
+        crate::dissection::Graph { ptr: &self.ptr, adj: &self.adj }
+    }
 }
 
 /// Σ (column count)² over the factor: the multiply-adds of a left-looking or multifrontal factorisation.

@@ -10,6 +10,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod analysis;
+pub mod dissection;
 pub mod element;
 pub mod enhance;
 pub mod error;

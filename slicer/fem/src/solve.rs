@@ -37,6 +37,9 @@ pub struct SolveStats {
     /// Conjugate-gradient steps after a single-precision factorisation (0 for the double-precision direct solve).
     #[serde(default)]
     pub iterations: usize,
+    /// Unknowns on the separator of the two-domain preconditioner (0 when the whole matrix was factorised).
+    #[serde(default)]
+    pub separator_dofs: usize,
 }
 
 /// Displacements and stresses on the nodes of a discretisation.
@@ -362,6 +365,7 @@ pub fn solve_with(
             symbolic_s: solved.symbolic_s,
             numeric_s: solved.numeric_s,
             iterations: solved.iterations,
+            separator_dofs: solved.separator_dofs,
             recovery_s,
             total_s: t0.elapsed().as_secs_f64(),
             relative_residual,

@@ -458,8 +458,10 @@ fn mixed_precision_and_node_ordering_agree_with_the_direct_solve() {
     let mesh = extrude_shell(&surface, &vec![1.2; surface.positions.len()], &ShellOptions::default()).unwrap().mesh;
     let case = LoadCase::parse(&["x<=0"], &["pressure=0.002"]).unwrap();
     let m = Elastic::pla();
-    let run = |ordering, precision, max_iterations| {
+    let run_split = |ordering, precision, max_iterations, split_min_dofs| {
         let mut o = opts(ElementOrder::Quadratic);
+        o.solver.split_min_dofs = split_min_dofs;
+        o.solver.split_min_advantage = 0.0;
         o.solver.ordering = ordering;
         o.solver.precision = precision;
         o.solver.cg_max_iterations = max_iterations;
@@ -467,6 +469,7 @@ fn mixed_precision_and_node_ordering_agree_with_the_direct_solve() {
         o.solver.mixed_min_flops = 0.0;
         analyse(&mesh, &case, &m, &o).unwrap()
     };
+    let run = |ordering, precision, max_iterations| run_split(ordering, precision, max_iterations, usize::MAX);
     let direct = run(Ordering::ScalarAmd, Precision::Double, 60);
     assert_eq!(direct.report.stats.iterations, 0);
     let scale = direct.report.max_displacement_mm;
@@ -495,6 +498,29 @@ fn mixed_precision_and_node_ordering_agree_with_the_direct_solve() {
             assert!((1..=30).contains(&it), "{ordering:?}: {it} CG steps");
         }
     }
+    // The two-domain preconditioner (forced on this small strip) converges to the same answer.
+    let split = run_split(Ordering::NodeAmd, Precision::Mixed, 60, 0);
+    let stats = split.report.stats;
+    assert!(stats.separator_dofs > 0, "the strip was not split");
+    assert!(
+        stats.separator_dofs < stats.dofs / 10,
+        "a separator of {} of {} unknowns",
+        stats.separator_dofs,
+        stats.dofs
+    );
+    assert!((1..=30).contains(&stats.iterations), "two domains: {} CG steps", stats.iterations);
+    let worst = split
+        .solution
+        .displacement
+        .iter()
+        .zip(&direct.solution.displacement)
+        .map(|(u, v)| (0..3).map(|c| (u[c] - v[c]).abs()).fold(0.0, f64::max))
+        .fold(0.0, f64::max);
+    eprintln!(
+        "two domains: separator {} unknowns, {} CG steps, max |Δu| {worst:e}",
+        stats.separator_dofs, stats.iterations
+    );
+    assert!(worst < 1e-6 * scale, "two domains: displacements differ by {worst} mm");
     let fallback = run(Ordering::NodeAmd, Precision::Mixed, 0);
     assert!(fallback.report.stats.relative_residual < 1e-6);
     let d = (fallback.report.max_displacement_mm / scale - 1.0).abs();
