@@ -46,6 +46,37 @@ fn the_shipped_pebble_becomes_one_closed_shell() {
     assert!(dualtile_shell::min_thickness(&mesh, 3.0 * wall) >= 0.95 * wall);
 }
 
+/// `--optimize` on a model: the loop's files next to the shell's, the model's summary kept in shell.json, and the
+/// written shell still one closed body with a tunnel per hole. A light load passes on the first solve (the loop's
+/// re-cuts of a model are exercised in release by dualtile-shell's tests/optimize.rs).
+#[test]
+fn a_model_shell_can_be_optimised() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("pebble");
+    let pebble = root().join("models/pebble.obj");
+    let extra = ["--tiles", "25", "--optimize", "--fix", "z<=-22", "--load", "force=1,0,0@z>=22"];
+    let o = shell(&pebble, &out, &extra);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("iteration 0") && stdout.contains("passes"), "{stdout}");
+    for name in ["shell.stl", "shell.3mf", "shell.json", "midsurface.json", "fem.json", "fem.vtu", "stress.png"] {
+        assert!(out.join(name).is_file(), "{name} missing; {stdout}");
+    }
+    let fem: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("fem.json")).unwrap()).unwrap();
+    assert_eq!(fem["iterations"][0]["phase"], "initial");
+    assert!(fem["max_von_mises_mpa"].as_f64().unwrap() <= 20.0, "{fem}");
+    let json: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("shell.json")).unwrap()).unwrap();
+    assert_eq!(json["model"]["closed"], true, "{json}");
+    let tiles = json["tiles_cut"].as_i64().unwrap();
+    let body = dualtile_shell::body_report(&Mesh::read(&out.join("shell.stl")).unwrap());
+    assert!(body.is_one_closed_outward_body(), "{body:?}");
+    assert_eq!(body.genus, tiles - 1, "{body:?}");
+
+    let o = shell(&pebble, &tmp.path().join("b"), &["--optimize", "--fix", "z<=-22"]);
+    assert_eq!(o.status.code(), Some(2), "a model without a load is a user error");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--load"));
+}
+
 #[test]
 fn a_bad_seam_direction_and_a_torus_are_user_errors() {
     let tmp = tempfile::tempdir().unwrap();

@@ -38,8 +38,9 @@ use crate::tolerance::GAP_TOLERANCE_MM;
 /// (a little over three 0.45 mm extrusions).
 pub const DEFAULT_CONNECTOR_WIDTH_MM: f64 = 1.5;
 
-/// How a wider connector's own cut is confined: a disc of this many of its widths.
-const LOCAL_REACH_WIDTHS: f64 = 3.0;
+/// How a wider connector's own cut is confined: a disc of this many of its widths. Public so that a caller
+/// widening single placed copies (the shell's FEM loop) confines its edit alike.
+pub const LOCAL_REACH_WIDTHS: f64 = 3.0;
 
 /// Options of [`fabricate`].
 #[derive(Debug, Clone, PartialEq)]

@@ -14,7 +14,7 @@ mod panel;
 mod preview;
 mod width;
 
-pub use connectors::{Connector, Pattern, PatternError, PatternOptions, fabricate};
+pub use connectors::{Connector, LOCAL_REACH_WIDTHS, Pattern, PatternError, PatternOptions, fabricate};
 pub use extrude::{ExtrudeError, extrude};
 pub use panel::{Outline, Panel, PanelError, PanelOptions, PanelSummary, panel};
 pub use width::connector_width_for;

@@ -241,7 +241,7 @@ impl<'a> Judge<'a> {
                 .any(|&p| DIRECTIONS.iter().any(|&d| self.locator.locate(self.wrap(p + d * m), 1e-9).is_none()))
     }
 
-    fn choose(&self, pattern: &PeriodicPattern) -> HoleChoice {
+    fn choose(&self, pattern: &PeriodicPattern, edit: &dyn Fn(Polygon) -> Option<Polygon>) -> HoleChoice {
         let bbox = BoundingBox::from_points(&self.surface.uv.iter().map(|p| Point::from_array(*p)).collect::<Vec<_>>());
         let mut accepted = Vec::new();
         let (mut unique, mut dropped, mut dropped_at_boundary) = (0, 0, 0);
@@ -251,7 +251,7 @@ impl<'a> Judge<'a> {
                 Some(period) => (0.0..period).contains(&c.x),
                 None => true,
             };
-            if let Some(kept) = self.accepts(&hole).then(|| self.compensated(hole.clone())).flatten() {
+            if let Some(kept) = self.accepts(&hole).then(|| self.compensated(hole.clone())).flatten().and_then(edit) {
                 unique += usize::from(counted);
                 accepted.push(kept);
             } else if counted && bbox.contains(c) {
@@ -265,7 +265,7 @@ impl<'a> Judge<'a> {
 
 /// The holes of `pattern` that [`cut`] would cut, without cutting: for choosing a scale by tile count.
 pub fn choose_holes(surface: &MappedSurface, pattern: &PeriodicPattern, options: &CutOptions) -> HoleChoice {
-    Judge::new(surface, options).choose(pattern)
+    Judge::new(surface, options).choose(pattern, &Some)
 }
 
 /// Faces of the map where holes may go, and their total area in the plane.
@@ -281,12 +281,25 @@ pub fn faithful_area(surface: &MappedSurface, options: &CutOptions) -> f64 {
 
 /// Subtracts the holes, re-triangulates and maps back to 3D.
 pub fn cut(surface: &MappedSurface, pattern: &PeriodicPattern, options: &CutOptions) -> Result<CutSurface, ShellError> {
+    cut_edited(surface, pattern, options, &Some)
+}
+
+/// [`cut()`] with every accepted hole passed through `edit` first (after the stretch compensation): the holes
+/// are chosen as for `pattern`, then each may be changed or, on `None`, left solid. Used to widen single
+/// connector copies ([`crate::widen::LocalWidening`]); `edit` must treat a hole and its copy one wrapping period
+/// over alike.
+pub fn cut_edited(
+    surface: &MappedSurface,
+    pattern: &PeriodicPattern,
+    options: &CutOptions,
+    edit: &dyn Fn(Polygon) -> Option<Polygon>,
+) -> Result<CutSurface, ShellError> {
     surface.validate()?;
     if !(options.edge_mm.is_finite() && options.edge_mm > 0.0) {
         return Err(ShellError::Options(format!("edge_mm must be positive, got {}", options.edge_mm)));
     }
     let judge = Judge::new(surface, options);
-    let choice = judge.choose(pattern);
+    let choice = judge.choose(pattern, edit);
     let poles = collapsed_rows(surface);
     let outline = Region::from_even_odd(&boundary_rings(surface)?);
     // On a wrapping map the re-meshing's seam can be anywhere around: it goes where the holes cross it cleanly

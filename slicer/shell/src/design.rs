@@ -2,9 +2,11 @@
 //! and the placement, so it can re-cut the holes with wider connectors, which a bare `midsurface.json` cannot.
 //!
 //! Parameters:
-//! - one connector width per tiling vertex of the period (`Tiling::tiling_vertices` order), as
-//!   [`shell_with_connector_widths`] (and under it `dualtile_pattern::fabricate`) takes them: a width applies at every copy of its vertex over the surface, so the
-//!   loop is told all of them ([`dualtile_fem::Design::connector_sites`]);
+//! - one connector width per placed connector copy of the initial shell ([`Shell::connectors`] of
+//!   [`ShellDesign::base`], each with its point in the map's plane): the loop widens only the copies near
+//!   over-stressed nodes, and [`crate::shell_with_widened_copies`] re-cuts just the holes around them
+//!   ([`crate::widen`]), so the added volume stays where the stress is (Liu Eq. 4 minimises it). A copy's width
+//!   never falls below the initial uniform one;
 //! - one wall thickness per vertex of the *initial* mid-surface ([`ShellDesign::base`]). Re-cutting with other
 //!   widths moves the hole outlines and re-meshes the surface, so its vertices change; each new vertex takes the
 //!   thickness of the nearest initial vertex (by 3D position). Thickening is therefore exact away from the holes and
@@ -16,10 +18,12 @@ use dualtile_fem::{BuiltDesign, Design, DesignParams, Elastic, LoadCase, Surface
 use dualtile_mesh::{Mesh, Vec3};
 use dualtile_tiling::Tiling;
 
+use crate::from_model::ModelSurface;
 use crate::placement::Placement;
 use crate::surface::MappedSurface;
+use crate::widen::LocalWidening;
 use crate::{
-    Shell, ShellError, ShellOptions, body_report, choose_placement, min_thickness, shell_with_connector_widths, thicken,
+    Shell, ShellError, ShellOptions, body_report, choose_placement, min_thickness, shell_with_widened_copies, thicken,
 };
 
 /// A re-cut of the holes for one set of connector widths: the shell at the uniform wall.
@@ -41,6 +45,8 @@ pub struct ShellDesign {
     grid: VertexGrid,
     /// The last re-cut: the loop rebuilds with the same widths while it thickens.
     last: Mutex<Option<Arc<Recut>>>,
+    /// The placed pattern at each uniform width a copy has been widened to (the loop steps through a few).
+    wide: Mutex<Vec<(f64, dualtile_geom::PeriodicPattern)>>,
 }
 
 impl std::fmt::Debug for ShellDesign {
@@ -77,14 +83,18 @@ impl ShellDesign {
         solid: dualtile_fem::ShellOptions,
     ) -> Result<Self, ShellError> {
         options.validate()?;
-        let widths = vec![options.connector_width_mm; tiling.tiling_vertices.len()];
-        let recut = Arc::new(recut(surface, tiling, placement, options, &widths)?);
-        let base = recut.shell.clone();
-        let mut sites = vec![Vec::new(); widths.len()];
-        for (p, &v) in base.connectors.iter().zip(&base.connector_vertex) {
-            sites[v].push(p.to_array());
-        }
+        let base = shell_with_widened_copies(
+            surface,
+            tiling,
+            placement,
+            options.connector_width_mm,
+            &LocalWidening::default(),
+            options,
+        )?;
+        let widths = vec![options.connector_width_mm; base.connectors.len()];
+        let sites = base.connectors.iter().map(|p| vec![p.to_array()]).collect();
         let grid = VertexGrid::new(&base.mid.vertices, options.cut.edge_mm);
+        let recut = Arc::new(Recut { widths, shell: base.clone() });
         Ok(Self {
             surface: surface.clone(),
             tiling: tiling.clone(),
@@ -95,6 +105,7 @@ impl ShellDesign {
             sites,
             grid,
             last: Mutex::new(Some(recut)),
+            wide: Mutex::new(Vec::new()),
         })
     }
 
@@ -137,7 +148,7 @@ impl ShellDesign {
         let (nw, nt) = (self.sites.len(), self.base.mid.vertices.len());
         if params.connector_width_mm.len() != nw || params.thickness_mm.len() != nt {
             return Err(ShellError::Options(format!(
-                "{} connector widths for {nw} tiling vertices, {} thicknesses for {nt} mid-surface vertices",
+                "{} connector widths for {nw} connector copies, {} thicknesses for {nt} mid-surface vertices",
                 params.connector_width_mm.len(),
                 params.thickness_mm.len()
             )));
@@ -151,10 +162,53 @@ impl ShellDesign {
         if let Some(r) = last.as_ref().filter(|r| r.widths == params.connector_width_mm) {
             return Ok(Arc::clone(r));
         }
-        let r =
-            Arc::new(recut(&self.surface, &self.tiling, self.placement, &self.options, &params.connector_width_mm)?);
+        let widening = self.widening(&params.connector_width_mm)?;
+        let shell = shell_with_widened_copies(
+            &self.surface,
+            &self.tiling,
+            self.placement,
+            self.options.connector_width_mm,
+            &widening,
+            &self.options,
+        )?;
+        let r = Arc::new(Recut { widths: params.connector_width_mm.clone(), shell });
         *last = Some(Arc::clone(&r));
         Ok(r)
+    }
+
+    /// The copies wider than the uniform width, with the placed pattern at each width they use (fabricated once
+    /// per width and kept).
+    fn widening(&self, widths: &[f64]) -> Result<LocalWidening, ShellError> {
+        let base = self.options.connector_width_mm;
+        let mut wide = self.wide.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        let mut used: Vec<(f64, dualtile_geom::PeriodicPattern)> = Vec::new();
+        let mut sites = Vec::new();
+        for (k, &w) in widths.iter().enumerate() {
+            if !(w.is_finite() && w >= base) {
+                return Err(ShellError::Options(format!(
+                    "connector copy {k}: width {w} mm is below the uniform {base} mm (copies may only widen)"
+                )));
+            }
+            if w == base {
+                continue;
+            }
+            let slot = if let Some(i) = used.iter().position(|(u, _)| *u == w) {
+                i
+            } else {
+                let pattern = if let Some((_, p)) = wide.iter().find(|(u, _)| *u == w) {
+                    p.clone()
+                } else {
+                    let widths = vec![w; self.tiling.tiling_vertices.len()];
+                    let p = crate::pattern::placed_pattern(&self.tiling, &self.placement, &widths)?.hollows;
+                    wide.push((w, p.clone()));
+                    p
+                };
+                used.push((w, pattern));
+                used.len() - 1
+            };
+            sites.push((self.base.connector_uv[k], slot));
+        }
+        Ok(LocalWidening { patterns: used, sites, u_period: self.surface.u_period, min_side_mm: base })
     }
 
     /// For each vertex of a re-cut mid-surface, the initial vertex whose thickness it takes.
@@ -167,18 +221,6 @@ impl ShellDesign {
     }
 }
 
-/// The shell with `widths` (one per tiling vertex) at the placement, at the uniform wall.
-fn recut(
-    surface: &MappedSurface,
-    tiling: &Tiling,
-    placement: Placement,
-    options: &ShellOptions,
-    widths: &[f64],
-) -> Result<Recut, ShellError> {
-    let shell = shell_with_connector_widths(surface, tiling, placement, widths, options)?;
-    Ok(Recut { widths: widths.to_vec(), shell })
-}
-
 impl Design for ShellDesign {
     fn initial(&self) -> DesignParams {
         DesignParams {
@@ -187,10 +229,8 @@ impl Design for ShellDesign {
         }
     }
 
-    /// A connector with no copy on the surface (all of them fell where no hole is cut) is reported infinitely far
-    /// away, so the loop never widens it.
     fn connector_positions(&self) -> Vec<[f64; 3]> {
-        self.sites.iter().map(|s| s.first().copied().unwrap_or([f64::INFINITY; 3])).collect()
+        self.sites.iter().map(|s| s[0]).collect()
     }
 
     fn connector_sites(&self) -> Vec<Vec<[f64; 3]>> {
@@ -364,6 +404,24 @@ pub fn optimize_shell(
     let outcome = stage::run_design(&design, case, material, &fem)?;
     let shell = design.shell(&outcome.params)?;
     Ok(Optimized { shell, outcome })
+}
+
+/// `dualtile shell --model … --optimize`: [`optimize_shell`] on a mapped model, cut with the options
+/// [`crate::make_model_shell`] uses ([`crate::from_model::model_shell_options`]). The model's flattening is the one
+/// in `model` (computed once by [`crate::map_model`]); every re-cut of the loop reuses it, so only the 2D cut, the
+/// seam zip and the thickening are redone per iteration. The shell's report carries the model's summary.
+pub fn optimize_model_shell(
+    model: &ModelSurface,
+    tiling: &Tiling,
+    options: &ShellOptions,
+    case: &LoadCase,
+    material: &Elastic,
+    fem: &StageOptions,
+) -> Result<Optimized, OptimizeError> {
+    let options = crate::from_model::model_shell_options(options);
+    let mut optimized = optimize_shell(&model.surface, tiling, &options, case, material, fem)?;
+    optimized.shell.report.model = Some(model.summary.clone());
+    Ok(optimized)
 }
 
 #[cfg(test)]

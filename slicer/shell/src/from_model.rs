@@ -185,12 +185,19 @@ fn describe(d: [f64; 3]) -> String {
 /// width (and `options.cut.margin_mm`) around its seam; holes may sit where the map is up to
 /// [`MODEL_MAX_ANISOTROPY`] anisotropic (or `options.cut.max_anisotropy`, if higher).
 pub fn make_model_shell(model: &ModelSurface, tiling: &Tiling, options: &ShellOptions) -> Result<Shell, ShellError> {
+    let mut shell = make_shell(&model.surface, tiling, &model_shell_options(options))?;
+    shell.report.model = Some(model.summary.clone());
+    Ok(shell)
+}
+
+/// `options` as a model's shell is cut with (see [`make_model_shell`]): solid kept along the seam for at least
+/// one connector width, holes allowed up to [`MODEL_MAX_ANISOTROPY`]. The FEM loop re-cuts a model with these too
+/// ([`crate::optimize_model_shell`]).
+pub fn model_shell_options(options: &ShellOptions) -> ShellOptions {
     let mut options = options.clone();
     options.cut.margin_mm = options.cut.margin_mm.max(options.connector_width_mm);
     options.cut.max_anisotropy = options.cut.max_anisotropy.max(MODEL_MAX_ANISOTROPY);
-    let mut shell = make_shell(&model.surface, tiling, &options)?;
-    shell.report.model = Some(model.summary.clone());
-    Ok(shell)
+    options
 }
 
 /// Closes the cut surface along the map's seam: boundary edges of `mesh` that lie on the outline of `surface`'s

@@ -25,18 +25,20 @@ pub mod render;
 mod revolve;
 pub mod surface;
 pub mod thicken;
+pub mod widen;
 
-use dualtile_geom::{BoundingBox, DAffine2, PeriodicPattern, Point, lattice_translations};
+use dualtile_geom::{BoundingBox, DAffine2, PeriodicPattern, Point, Polygon, lattice_translations};
 use dualtile_mesh::{Mesh, Vec3};
 use dualtile_tiling::Tiling;
 use serde::Serialize;
 
 pub use check::{BodyReport, body_report, min_thickness};
 pub use cut::{CutOptions, CutSurface, cut};
-pub use design::{OptimizeError, Optimized, ShellDesign, optimize_shell};
+pub use design::{OptimizeError, Optimized, ShellDesign, optimize_model_shell, optimize_shell};
 pub use dualtile_param::ParamOptions;
 pub use from_model::{
-    ModelSummary, ModelSurface, make_model_shell, map_model, model_param_options, parse_seam_direction,
+    ModelSummary, ModelSurface, make_model_shell, map_model, model_param_options, model_shell_options,
+    parse_seam_direction,
 };
 pub use model::{ModelReport, load_model, repair};
 pub use output::{DistortionSummary, ShellReport};
@@ -147,6 +149,8 @@ pub struct Shell {
     /// `Pattern::connectors`, the `widths` of [`shell_with_connector_widths`]) for [`make_shell`] and
     /// [`shell_with_connector_widths`]; the index into `connector_sites` for [`shell_from_pattern`].
     pub connector_vertex: Vec<usize>,
+    /// For each of `connectors`, its point in the map's plane (where [`widen::LocalWidening`] widens it).
+    pub connector_uv: Vec<Point>,
     pub report: ShellReport,
 }
 
@@ -184,11 +188,42 @@ pub fn shell_with_connector_widths(
             tiling.tiling_vertices.len()
         )));
     }
+    recut_shell(surface, tiling, placement, widths, options, &Some)
+}
+
+/// The shell for a given placement with every connector `base_width_mm` wide except the single copies
+/// `widening` widens (see [`widen`]): the FEM loop's re-cut when only the connectors near over-stressed nodes are to
+/// grow. With no copy widened it is [`shell_with_connector_widths`] at the uniform width, to the byte.
+pub fn shell_with_widened_copies(
+    surface: &MappedSurface,
+    tiling: &Tiling,
+    placement: Placement,
+    base_width_mm: f64,
+    widening: &widen::LocalWidening,
+    options: &ShellOptions,
+) -> Result<Shell, ShellError> {
+    options.validate()?;
+    surface.validate()?;
+    let widths = vec![base_width_mm; tiling.tiling_vertices.len()];
+    if widening.is_empty() {
+        return shell_with_connector_widths(surface, tiling, placement, &widths, options);
+    }
+    recut_shell(surface, tiling, placement, &widths, options, &|hole| widening.apply(hole))
+}
+
+fn recut_shell(
+    surface: &MappedSurface,
+    tiling: &Tiling,
+    placement: Placement,
+    widths: &[f64],
+    options: &ShellOptions,
+    edit: &dyn Fn(Polygon) -> Option<Polygon>,
+) -> Result<Shell, ShellError> {
     let pattern = pattern::placed_pattern(tiling, &placement, widths)?;
     let (sites, vertex) = replicate(&pattern::connector_sites(&pattern), pattern.lattice, surface);
     let mut options = options.clone();
     options.cut.bridge_mm = pattern.connectors.iter().map(|c| c.width_mm).fold(0.0, f64::max);
-    let mut shell = shell_from_pattern(surface, &pattern.hollows, &sites, Some(placement), &options)?;
+    let mut shell = shell_from_holes(surface, &pattern.hollows, &sites, Some(placement), &options, edit)?;
     shell.connector_vertex = shell.connector_vertex.iter().map(|&k| vertex[k]).collect();
     Ok(shell)
 }
@@ -204,9 +239,20 @@ pub fn shell_from_pattern(
     placement: Option<Placement>,
     options: &ShellOptions,
 ) -> Result<Shell, ShellError> {
+    shell_from_holes(surface, pattern, connector_sites, placement, options, &Some)
+}
+
+fn shell_from_holes(
+    surface: &MappedSurface,
+    pattern: &PeriodicPattern,
+    connector_sites: &[Point],
+    placement: Option<Placement>,
+    options: &ShellOptions,
+    edit: &dyn Fn(Polygon) -> Option<Polygon>,
+) -> Result<Shell, ShellError> {
     options.validate()?;
     options.cancel.check().map_err(|_| ShellError::Cancelled)?;
-    let cut = cut(surface, pattern, &options.cut)?;
+    let cut = cut::cut_edited(surface, pattern, &options.cut, edit)?;
     options.cancel.check().map_err(|_| ShellError::Cancelled)?;
     let thickness = vec![options.wall_mm; cut.mesh.vertices.len()];
     let thick = thicken(&cut.mesh, &thickness)?;
@@ -215,7 +261,7 @@ pub fn shell_from_pattern(
     let near = cut::near_cut_holes(&cut, surface.u_period, connector_sites, connector_reach_mm(options));
     let kept: Vec<usize> = (0..connector_sites.len()).filter(|&k| near[k]).collect();
     let kept_sites: Vec<Point> = kept.iter().map(|&k| connector_sites[k]).collect();
-    let (connector_vertex, connectors) =
+    let (connector_vertex, connectors): (Vec<usize>, Vec<Vec3>) =
         cut::map_points(surface, &kept_sites, &options.cut).into_iter().map(|(i, p)| (kept[i], p)).unzip();
     let body = body_report(&thick.mesh);
     if !body.is_one_closed_outward_body() {
@@ -223,7 +269,16 @@ pub fn shell_from_pattern(
     }
     let min_wall = min_thickness(&thick.mesh, 3.0 * options.wall_mm);
     let report = ShellReport::new(surface, &cut, &thick, &body, min_wall, placement, options);
-    Ok(Shell { mesh: thick.mesh, mid: cut.mesh, thickness_mm: thickness, connectors, connector_vertex, report })
+    let connector_uv = connector_vertex.iter().map(|&k| connector_sites[k]).collect();
+    Ok(Shell {
+        mesh: thick.mesh,
+        mid: cut.mesh,
+        thickness_mm: thickness,
+        connectors,
+        connector_vertex,
+        connector_uv,
+        report,
+    })
 }
 
 /// How many connector widths from a hole cut (in the plane) a connector site may be and still be on its edge.

@@ -69,16 +69,10 @@ pub fn run(args: &ShellArgs) -> Result<(), Failure> {
         (Some(spec), _) => {
             let surface = Primitive::parse(spec).map_err(Failure::user)?.surface(args.edge);
             if args.fem.optimize {
-                return super::shell_optimize::run(&args.fem, &set, &surface, &tiling, &options, &args.out);
+                let target = super::shell_optimize::Target::Primitive(&surface);
+                return super::shell_optimize::run(&args.fem, &set, target, &tiling, &options, &args.out);
             }
             make_shell(&surface, &tiling, &options).map_err(Failure::user)?
-        }
-        (None, Some(path)) if args.fem.optimize => {
-            return Err(Failure::user(format!(
-                "{}: --optimize works on --primitive shells for now (a model's shell is not yet a design the FEM loop \
-                 can re-cut)",
-                path.display()
-            )));
         }
         (None, Some(path)) => {
             let mut param = dualtile_shell::model_param_options();
@@ -92,10 +86,13 @@ pub fn run(args: &ShellArgs) -> Result<(), Failure> {
                 );
             }
             tracing::info!(?report, "model checked");
-            let model = map_model(&mesh, Some(report), &param, options.wall_mm)
-                .map_err(|e| Failure::user(format!("{}: {e}", path.display())))?;
-            make_model_shell(&model, &tiling, &options)
-                .map_err(|e| Failure::user(format!("{}: {e}", path.display())))?
+            let in_file = |e: &dyn std::fmt::Display| Failure::user(format!("{}: {e}", path.display()));
+            let model = map_model(&mesh, Some(report), &param, options.wall_mm).map_err(|e| in_file(&e))?;
+            if args.fem.optimize {
+                let target = super::shell_optimize::Target::Model(&model);
+                return super::shell_optimize::run(&args.fem, &set, target, &tiling, &options, &args.out);
+            }
+            make_model_shell(&model, &tiling, &options).map_err(|e| in_file(&e))?
         }
         (None, None) => unreachable!("clap requires --model or --primitive"),
     };

@@ -6,7 +6,7 @@ use std::path::Path;
 use clap::Args;
 use dualtile_fem::stage::StageOptions;
 use dualtile_fem::{Elastic, LoadCase};
-use dualtile_shell::{MappedSurface, ShellOptions, optimize_shell};
+use dualtile_shell::{MappedSurface, ModelSurface, ShellOptions, optimize_model_shell, optimize_shell};
 use dualtile_tiling::Tiling;
 
 use crate::failure::Failure;
@@ -31,10 +31,18 @@ pub struct OptimizeArgs {
     pub safety_factor: f64,
 }
 
+/// What the loop re-cuts: a primitive's surface, or a user's model with its flattening (computed once, reused by
+/// every re-cut).
+#[derive(Debug, Clone, Copy)]
+pub enum Target<'a> {
+    Primitive(&'a MappedSurface),
+    Model(&'a ModelSurface),
+}
+
 pub fn run(
     args: &OptimizeArgs,
     set: &dualtile_profiles::ProfileSet,
-    surface: &MappedSurface,
+    target: Target<'_>,
     tiling: &Tiling,
     options: &ShellOptions,
     out: &Path,
@@ -52,7 +60,11 @@ pub fn run(
     let failure = |e: dualtile_shell::OptimizeError| {
         if e.is_user_error() { Failure::user(e) } else { Failure::Internal(anyhow::Error::new(e)) }
     };
-    let optimized = optimize_shell(surface, tiling, options, &case, &elastic, &fem).map_err(failure)?;
+    let optimized = match target {
+        Target::Primitive(surface) => optimize_shell(surface, tiling, options, &case, &elastic, &fem),
+        Target::Model(model) => optimize_model_shell(model, tiling, options, &case, &elastic, &fem),
+    }
+    .map_err(failure)?;
     let files = optimized.write(out, options.render_px, &fem.render).map_err(failure)?;
     for it in &optimized.outcome.json.iterations {
         println!(
