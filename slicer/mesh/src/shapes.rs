@@ -1,5 +1,6 @@
-//! Closed test solids made procedurally, for tests and benchmarks across the
-//! workspace: boxes, cylinders, prisms of any simple profile and sphere shells.
+//! Test solids and surfaces made procedurally, for tests and benchmarks across
+//! the workspace: boxes, cylinders, prisms of any simple profile, sphere shells,
+//! a torus, and height fields or other maps of a grid (open disks).
 use std::f64::consts::TAU;
 
 use crate::{Mesh, Vec3};
@@ -111,6 +112,51 @@ pub fn uv_sphere(center: Vec3, radius: f64, rings: usize, segments: usize) -> Me
     Mesh { vertices, triangles }
 }
 
+/// A grid of `nx × ny` cells on [0, lx] × [0, ly] mapped through `map`, two triangles per cell, counter-clockwise
+/// seen from +z before mapping: an open disk (a height field, a bent sheet). At least one cell each way.
+pub fn grid(nx: usize, ny: usize, lx: f64, ly: f64, map: impl Fn(f64, f64) -> Vec3) -> Mesh {
+    let (nx, ny) = (nx.max(1), ny.max(1));
+    let mut vertices = Vec::with_capacity((nx + 1) * (ny + 1));
+    for j in 0..=ny {
+        for i in 0..=nx {
+            vertices.push(map(lx * i as f64 / nx as f64, ly * j as f64 / ny as f64));
+        }
+    }
+    let at = |i: usize, j: usize| (j * (nx + 1) + i) as u32;
+    let mut triangles = Vec::with_capacity(2 * nx * ny);
+    for j in 0..ny {
+        for i in 0..nx {
+            triangles.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
+            triangles.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
+        }
+    }
+    Mesh { vertices, triangles }
+}
+
+/// A closed torus (genus 1) around z: `big` from the axis to the tube's centre, tube radius `small`, `nu` segments
+/// around the axis and `nv` around the tube (at least 3 each).
+pub fn torus(big: f64, small: f64, nu: usize, nv: usize) -> Mesh {
+    let (nu, nv) = (nu.max(3), nv.max(3));
+    let mut vertices = Vec::with_capacity(nu * nv);
+    for i in 0..nu {
+        let u = TAU * i as f64 / nu as f64;
+        for j in 0..nv {
+            let v = TAU * j as f64 / nv as f64;
+            let r = big + small * v.cos();
+            vertices.push(Vec3::new(r * u.cos(), r * u.sin(), small * v.sin()));
+        }
+    }
+    let at = |i: usize, j: usize| ((i % nu) * nv + j % nv) as u32;
+    let mut triangles = Vec::with_capacity(2 * nu * nv);
+    for i in 0..nu {
+        for j in 0..nv {
+            triangles.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
+            triangles.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
+        }
+    }
+    Mesh { vertices, triangles }
+}
+
 /// Triangles of a simple counter-clockwise polygon by ear clipping (small profiles only: O(n³)).
 fn ear_clip(profile: &[[f64; 2]]) -> Vec<[u32; 3]> {
     let p = |i: u32| glam::DVec2::from_array(profile[i as usize]);
@@ -160,5 +206,22 @@ mod tests {
         assert!(shell.topology().is_closed_manifold());
         let exact = 4.0 / 3.0 * std::f64::consts::PI * (1000.0 - 8.8f64.powi(3));
         assert!((shell.volume() - exact).abs() / exact < 0.01, "{}", shell.volume());
+    }
+
+    /// A torus is closed with Euler characteristic 0 (genus 1) and the volume 2π²Rr² of the true one within its
+    /// facets' error; a grid is an open disk (Euler characteristic 1) whose boundary is its rim.
+    #[test]
+    fn a_torus_has_genus_one_and_a_grid_is_a_disk() {
+        let euler = |m: &Mesh| m.vertices.len() as i64 - m.topology().edges as i64 + m.triangles.len() as i64;
+        let t = torus(30.0, 12.0, 96, 48);
+        assert!(t.topology().is_closed_manifold(), "{:?}", t.topology());
+        assert_eq!(euler(&t), 0);
+        let exact = 2.0 * std::f64::consts::PI.powi(2) * 30.0 * 144.0;
+        assert!((t.volume() - exact).abs() / exact < 0.01, "{} vs {exact}", t.volume());
+        let g = grid(8, 5, 80.0, 50.0, |x, y| Vec3::new(x, y, 0.1 * x * y));
+        let topology = g.topology();
+        assert_eq!((topology.non_manifold_edges, topology.misoriented_edges), (0, 0));
+        assert_eq!(topology.open_edges, 2 * (8 + 5));
+        assert_eq!(euler(&g), 1);
     }
 }

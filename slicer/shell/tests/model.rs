@@ -1,13 +1,12 @@
 //! A user's model end to end: a model file written here (OBJ or STL), read back, repaired, flattened, cut and
 //! thickened; the written shell.stl read back and checked.
-use std::f64::consts::TAU;
 use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
 
 mod support;
 
-use dualtile_mesh::{Mesh, Vec3};
+use dualtile_mesh::{Mesh, Vec3, shapes};
 use dualtile_shell::{
     Scale, ShellOptions, load_model, make_model_shell, map_model, model_param_options, parse_seam_direction,
 };
@@ -33,44 +32,10 @@ fn pebble(levels: usize) -> Mesh {
 
 /// A saddle patch from a height field, 80 × 80 mm: an open disk.
 fn saddle(n: usize) -> Mesh {
-    let mut vertices = Vec::new();
-    for j in 0..=n {
-        for i in 0..=n {
-            let (x, y) = (80.0 * i as f64 / n as f64 - 40.0, 80.0 * j as f64 / n as f64 - 40.0);
-            vertices.push(Vec3::new(x, y, (x * x - y * y) / 200.0));
-        }
-    }
-    let at = |i: usize, j: usize| (j * (n + 1) + i) as u32;
-    let mut triangles = Vec::new();
-    for j in 0..n {
-        for i in 0..n {
-            triangles.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
-            triangles.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
-        }
-    }
-    Mesh::new(vertices, triangles).unwrap()
-}
-
-fn torus(nu: usize, nv: usize) -> Mesh {
-    let (big, small) = (30.0, 12.0);
-    let mut vertices = Vec::new();
-    for i in 0..nu {
-        let u = TAU * i as f64 / nu as f64;
-        for j in 0..nv {
-            let v = TAU * j as f64 / nv as f64;
-            let r = big + small * v.cos();
-            vertices.push(Vec3::new(r * u.cos(), r * u.sin(), small * v.sin()));
-        }
-    }
-    let at = |i: usize, j: usize| ((i % nu) * nv + j % nv) as u32;
-    let mut triangles = Vec::new();
-    for i in 0..nu {
-        for j in 0..nv {
-            triangles.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
-            triangles.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
-        }
-    }
-    Mesh::new(vertices, triangles).unwrap()
+    shapes::grid(n, n, 80.0, 80.0, |x, y| {
+        let (x, y) = (x - 40.0, y - 40.0);
+        Vec3::new(x, y, (x * x - y * y) / 200.0)
+    })
 }
 
 /// OBJ text written by hand, so the reader is tested on a file it did not write.
@@ -184,7 +149,7 @@ fn an_open_saddle_read_from_stl_keeps_its_rim_with_side_walls() {
 #[test]
 fn a_torus_a_fin_and_a_speck_are_refused_with_what_is_wrong() {
     let dir = tempfile::tempdir().unwrap();
-    let err = map_model(&torus(24, 12), None, &model_param_options(), 1.2).unwrap_err().to_string();
+    let err = map_model(&shapes::torus(30.0, 12.0, 24, 12), None, &model_param_options(), 1.2).unwrap_err().to_string();
     assert!(err.contains("genus 1") && err.contains("cannot flatten"), "{err}");
 
     let mut fin = pebble(1);

@@ -3,6 +3,7 @@
 use std::collections::HashMap;
 use std::f64::consts::TAU;
 
+pub use dualtile_mesh::shapes::{grid, torus};
 use dualtile_mesh::{Mesh, Vec3};
 use dualtile_param::Parametrisation;
 
@@ -30,25 +31,6 @@ pub fn blob(seed: u64, levels: usize) -> Mesh {
         *p *= 30.0 * r;
     }
     m
-}
-
-/// A grid on [0, lx] × [0, ly] mapped through `map`, triangles counter-clockwise seen from +z before mapping.
-pub fn grid(nx: usize, ny: usize, lx: f64, ly: f64, map: impl Fn(f64, f64) -> Vec3) -> Mesh {
-    let mut vertices = Vec::new();
-    for j in 0..=ny {
-        for i in 0..=nx {
-            vertices.push(map(lx * i as f64 / nx as f64, ly * j as f64 / ny as f64));
-        }
-    }
-    let at = |i: usize, j: usize| (j * (nx + 1) + i) as u32;
-    let mut triangles = Vec::new();
-    for j in 0..ny {
-        for i in 0..nx {
-            triangles.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
-            triangles.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
-        }
-    }
-    Mesh::new(vertices, triangles).unwrap()
 }
 
 /// The lower half of a uv sphere (the equator is its boundary).
@@ -83,28 +65,6 @@ pub fn subdivide(m: &Mesh, times: usize) -> Mesh {
         m = Mesh { vertices, triangles };
     }
     m
-}
-
-/// A torus: genus 1.
-pub fn torus(big: f64, small: f64, nu: usize, nv: usize) -> Mesh {
-    let mut vertices = Vec::new();
-    for i in 0..nu {
-        let u = TAU * i as f64 / nu as f64;
-        for j in 0..nv {
-            let v = TAU * j as f64 / nv as f64;
-            let r = big + small * v.cos();
-            vertices.push(Vec3::new(r * u.cos(), r * u.sin(), small * v.sin()));
-        }
-    }
-    let at = |i: usize, j: usize| ((i % nu) * nv + j % nv) as u32;
-    let mut triangles = Vec::new();
-    for i in 0..nu {
-        for j in 0..nv {
-            triangles.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
-            triangles.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
-        }
-    }
-    Mesh::new(vertices, triangles).unwrap()
 }
 
 /// A half cylinder bent from a flat rectangle: exactly developable, since every grid quad stays planar.
