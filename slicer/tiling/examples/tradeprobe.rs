@@ -1,6 +1,7 @@
 //! Times and measures shipped pairs under `SearchOptions` knobs from the
-//! environment (AUTO=1 for `auto_trade`, LAMBDAS, EXTRA, CAND, POLISH, SHORT,
-//! ROUNDS, STEPS, STEP, SMOOTH, ON), e.g.
+//! environment (AUTO=1 for `auto_trade`, LAMBDAS, SHARP, NOBAL, EXTRA, CAND,
+//! POLISH, SHORT, SPIKES, MLAMBDA, WEIGHTS, ROUNDS, STEPS, STEP, SMOOTH, ON,
+//! SLIDE), e.g.
 //! `AUTO=1 cargo run --release -p dualtile-tiling --example tradeprobe -- swan lily camel dog`.
 use dualtile_tiling::{SearchOptions, library, tile};
 use std::time::Instant;
@@ -39,6 +40,21 @@ fn main() {
     }
     if let Some(v) = env("POLISH") {
         o.polish = v.parse().unwrap();
+    }
+    if let Some(v) = env("MLAMBDA") {
+        o.morph.lambda = v.parse().unwrap();
+    }
+    if let Some(v) = env("WEIGHTS") {
+        o.morph.weights = v.split(',').map(|x| x.parse().unwrap()).collect();
+    }
+    if let Some(v) = env("SPIKES") {
+        o.spikes = v.split(',').map(|x| x.parse().unwrap()).collect();
+    }
+    if env("NOBAL").is_some() {
+        o.flow.balance = None;
+    }
+    if let Some(v) = env("SHARP") {
+        o.auto_sharpness = v.parse().unwrap();
     }
     if let Some(v) = env("SHORT") {
         o.shortlist_per_rule = v.parse().unwrap();

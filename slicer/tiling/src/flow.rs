@@ -45,11 +45,74 @@ pub struct FlowOptions {
     /// `search::SLIDE_MEASURED`). Moving ends linearly along whole arcs instead of over a
     /// short window made the copies overlap or sheared the arcs: no gain.
     pub slide: f64,
+    /// Targets (φ1, φ2) whose balance line φ1 / t1 = φ2 / t2 a step may
+    /// cross; where one does, the states between its start and end (arcs
+    /// interpolated point by point) are bisected for the crossing and shown
+    /// to the observer too (default none). One step trades much area at
+    /// once, so the state closest to the balance is usually inside a step.
+    pub balance: Option<(f64, f64)>,
 }
 
 impl Default for FlowOptions {
     fn default() -> Self {
-        Self { rounds: 6, steps: 6, step: 0.01, on_boundary: 0.002, smoothing: 1, icp_steps: 4, slide: 0.0 }
+        Self {
+            rounds: 6,
+            steps: 6,
+            step: 0.01,
+            on_boundary: 0.002,
+            smoothing: 1,
+            icp_steps: 4,
+            slide: 0.0,
+            balance: None,
+        }
+    }
+}
+
+/// What the flow descends on, as a function of (φ1, φ2).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Objective {
+    /// λ·φ1 + (1 − λ)·φ2.
+    Weighted(f64),
+    /// A smooth max(φ1 / solid, φ2 / hollow): log(e^(k·a) + e^(k·b)) / k
+    /// with a, b the two ratios and k the sharpness.
+    Target { solid: f64, hollow: f64, sharpness: f64 },
+}
+
+impl Objective {
+    pub fn value(&self, phi: (f64, f64)) -> f64 {
+        match *self {
+            Self::Weighted(l) => l * phi.0 + (1.0 - l) * phi.1,
+            Self::Target { solid, hollow, sharpness: k } => {
+                let (a, b) = (phi.0 / solid, phi.1 / hollow);
+                let top = a.max(b);
+                top + ((k * (a - top)).exp() + (k * (b - top)).exp()).ln() / k
+            }
+        }
+    }
+
+    /// The weight on the solid that the objective puts at (φ1, φ2): λ for
+    /// [`Self::Weighted`], ∂J/∂φ1 / (∂J/∂φ1 + ∂J/∂φ2) to 0.01 for the smooth max.
+    pub fn lambda_at(&self, phi1: f64, phi2: f64) -> f64 {
+        match *self {
+            Self::Weighted(l) => l,
+            Self::Target { .. } => {
+                let (g1, g2) = self.grad((phi1, phi2));
+                (100.0 * g1 / (g1 + g2)).round() / 100.0
+            }
+        }
+    }
+
+    /// (∂J/∂φ1, ∂J/∂φ2).
+    fn grad(&self, phi: (f64, f64)) -> (f64, f64) {
+        match *self {
+            Self::Weighted(l) => (l, 1.0 - l),
+            Self::Target { solid, hollow, sharpness: k } => {
+                let (a, b) = (phi.0 / solid, phi.1 / hollow);
+                let top = a.max(b);
+                let (ea, eb) = ((k * (a - top)).exp(), (k * (b - top)).exp());
+                (ea / (ea + eb) / solid, eb / (ea + eb) / hollow)
+            }
+        }
     }
 }
 
@@ -98,7 +161,7 @@ fn resample_open(arc: &[Point], count: usize) -> Vec<Point> {
 }
 
 /// (φ1, φ2) against fixed alignments, or `None` if the arcs do not tile.
-fn phis(layout: &Layout, arcs: &[Vec<Point>; 4], a1: &Polygon, a2: &Polygon) -> Option<(f64, f64)> {
+pub fn phis(layout: &Layout, arcs: &[Vec<Point>; 4], a1: &Polygon, a2: &Polygon) -> Option<(f64, f64)> {
     let (t1, t2) = layout.couple(arcs).ok()?;
     Some((phi(&t1, a1), phi(&t2, a2)))
 }
@@ -107,7 +170,8 @@ fn phis(layout: &Layout, arcs: &[Vec<Point>; 4], a1: &Polygon, a2: &Polygon) -> 
 struct Frame<'a> {
     a1: &'a Polygon,
     a2: &'a Polygon,
-    lambda: f64,
+    /// ∂J/∂φ1 and ∂J/∂φ2 at the current state.
+    grad: (f64, f64),
     /// Current φ and area of each tile.
     phi: (f64, f64),
     area: (f64, f64),
@@ -117,11 +181,11 @@ struct Frame<'a> {
 
 impl Frame<'_> {
     /// Signed normal move of an arc point p (T1 outwards, T2 inwards at its
-    /// placed copy q) that lowers λ·φ1 + (1 − λ)·φ2 to first order, at most
+    /// placed copy q) that lowers the objective to first order, at most
     /// `h` and never past the source boundary where the rate changes sign.
     fn delta(&self, p: Point, q: Point, h: f64) -> f64 {
         let (d1, d2) = (signed_distance(self.a1, p), signed_distance(self.a2, q));
-        let (l1, l2) = (self.lambda / self.area.0, (1.0 - self.lambda) / self.area.1);
+        let (l1, l2) = (self.grad.0 / self.area.0, self.grad.1 / self.area.1);
         let (keep1, keep2) = (1.0 - self.phi.0, 1.0 - self.phi.1);
         // d(xor)/d(area) is −1 where a tile grows into its source and
         // +1 − φ where it grows out of it (the union grows too); on the
@@ -268,47 +332,84 @@ pub fn flow(
     match_points: usize,
     options: &FlowOptions,
 ) -> Option<Coupled> {
-    flow_observed(layout, start, s1, s2_aligned, lambda, match_points, options, &mut |_| {})
+    flow_observed(
+        layout,
+        start,
+        s1,
+        s2_aligned,
+        Objective::Weighted(lambda),
+        lambda,
+        match_points,
+        options,
+        &mut |_| {},
+    )
 }
 
-/// [`flow`], showing `observe` every accepted step (to keep a state on
-/// the way by another measure than the flow's own).
+/// [`flow`] on any [`Objective`] (E of the result at `lambda`), showing
+/// `observe` every accepted step (to keep a state on the way by another
+/// measure than the flow's own).
 #[allow(clippy::too_many_arguments)]
 pub fn flow_observed(
     layout: &mut Layout,
     start: &Coupled,
     s1: &Polygon,
     s2_aligned: &Polygon,
+    objective: Objective,
     lambda: f64,
     match_points: usize,
     options: &FlowOptions,
     observe: &mut dyn FnMut(State),
 ) -> Option<Coupled> {
-    let diag = start.t1.bbox().diagonal();
     let mut arcs = start.arcs.clone();
     let mut a1 = best_alignment(&start.t1, s1, options.icp_steps).1;
     let mut a2 = s2_aligned.clone();
+    let diag = start.t1.bbox().diagonal();
+    if !flow_aligned(layout, &mut arcs, &mut a1, &mut a2, objective, diag, options, true, observe) {
+        return None;
+    }
+    measured(layout, arcs, &a1, &a2, lambda, match_points, start.weights, 0)
+}
+
+/// The flow's loop on `arcs` from the given alignments of S1 and S2
+/// (re-aligned by ICP after every round if `realign`); `diag` sets the
+/// step scale. Whether any step was accepted.
+#[allow(clippy::too_many_arguments)]
+pub fn flow_aligned(
+    layout: &mut Layout,
+    arcs: &mut [Vec<Point>; 4],
+    a1: &mut Polygon,
+    a2: &mut Polygon,
+    objective: Objective,
+    diag: f64,
+    options: &FlowOptions,
+    realign: bool,
+    observe: &mut dyn FnMut(State),
+) -> bool {
     let mut accepted = false;
     let on = options.on_boundary * diag;
     let mut frozen: [Vec<bool>; 4] = std::array::from_fn(|k| vec![false; arcs[k].len()]);
     for _round in 0..options.rounds {
-        let Some(mut current) = phis(layout, &arcs, &a1, &a2) else { break };
+        let Some(mut current) = phis(layout, arcs, a1, a2) else { break };
         let mut h = options.step * diag;
         let mut moved = false;
         for _ in 0..options.steps {
-            let (t1, t2) = (Layout::solid(&arcs), layout.hollow(&arcs));
-            let frame = Frame { a1: &a1, a2: &a2, lambda, phi: current, area: (t1.area(), t2.area()), on };
-            let j0 = lambda * current.0 + (1.0 - lambda) * current.1;
+            let (t1, t2) = (Layout::solid(arcs), layout.hollow(arcs));
+            let grad = objective.grad(current);
+            let frame = Frame { a1, a2, grad, phi: current, area: (t1.area(), t2.area()), on };
+            let j0 = objective.value(current);
             let mut taken = false;
             let mut halvings = 0;
             for _try in 0..MAX_TRIES {
-                let trial = step_arcs(layout, &arcs, &frozen, &frame, options.smoothing, h);
-                let found = phis(layout, &trial, &a1, &a2);
+                let trial = step_arcs(layout, arcs, &frozen, &frame, options.smoothing, h);
+                let found = phis(layout, &trial, a1, a2);
                 if let Some(f) = found
-                    && lambda * f.0 + (1.0 - lambda) * f.1 < j0
+                    && objective.value(f) < j0
                 {
-                    (arcs, current, taken) = (trial, f, true);
-                    observe(State { arcs: &arcs, s1_aligned: &a1, s2_aligned: &a2, phi: current, layout });
+                    if let Some(targets) = options.balance {
+                        bisect_balance(layout, arcs, &trial, (current, f), targets, a1, a2, observe);
+                    }
+                    (*arcs, current, taken) = (trial, f, true);
+                    observe(State { arcs, s1_aligned: a1, s2_aligned: a2, phi: current, layout });
                     break;
                 }
                 if found.is_some() || !freeze_crossing(layout, &trial, &mut frozen) {
@@ -325,21 +426,57 @@ pub fn flow_observed(
             moved = true;
         }
         if options.slide > 0.0 && layout.rule != crate::rules::Rule::Rotation {
-            moved |= slide_vertices(layout, &mut arcs, &a1, &a2, lambda, options.slide * diag, &mut current);
-            observe(State { arcs: &arcs, s1_aligned: &a1, s2_aligned: &a2, phi: current, layout });
+            moved |= slide_vertices(layout, arcs, a1, a2, objective, options.slide * diag, &mut current);
+            observe(State { arcs, s1_aligned: a1, s2_aligned: a2, phi: current, layout });
         }
         if !moved {
             break;
         }
         accepted = true;
-        let (t1, t2) = layout.couple(&arcs).ok()?;
-        a1 = best_alignment(&t1, &a1, options.icp_steps).1;
-        a2 = best_alignment(&t2, &a2, options.icp_steps).1;
+        if realign {
+            let Ok((t1, t2)) = layout.couple(arcs) else { break };
+            *a1 = best_alignment(&t1, a1, options.icp_steps).1;
+            *a2 = best_alignment(&t2, a2, options.icp_steps).1;
+        }
     }
-    if !accepted {
-        return None;
+    accepted
+}
+
+/// Bisection steps on a step that crosses the balance line.
+const BALANCE_BISECTIONS: usize = 6;
+
+/// If the step from `from` to `to` (φ at each end in `phi`) crosses the
+/// balance line of `targets`, bisects the point-by-point interpolation of
+/// the arcs for it and shows every valid state on the way to `observe`.
+#[allow(clippy::too_many_arguments)]
+fn bisect_balance(
+    layout: &Layout,
+    from: &[Vec<Point>; 4],
+    to: &[Vec<Point>; 4],
+    phi: ((f64, f64), (f64, f64)),
+    targets: (f64, f64),
+    a1: &Polygon,
+    a2: &Polygon,
+    observe: &mut dyn FnMut(State),
+) {
+    let side = |p: (f64, f64)| p.0 / targets.0 - p.1 / targets.1;
+    let (s0, s1) = (side(phi.0), side(phi.1));
+    if s0 * s1 >= 0.0 || from.iter().zip(to).any(|(a, b)| a.len() != b.len()) {
+        return;
     }
-    measured(layout, arcs, &a1, &a2, lambda, match_points, start.weights, 0)
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..BALANCE_BISECTIONS {
+        let t = 0.5 * (lo + hi);
+        let mid: [Vec<Point>; 4] =
+            std::array::from_fn(|k| from[k].iter().zip(&to[k]).map(|(p, q)| p.lerp(*q, t)).collect());
+        let Some(f) = phis(layout, &mid, a1, a2) else { return };
+        observe(State { arcs: &mid, s1_aligned: a1, s2_aligned: a2, phi: f, layout });
+        if side(f) * s0 > 0.0 {
+            lo = t;
+        } else {
+            hi = t;
+        }
+    }
 }
 
 /// Samples at each end of an arc that bend to follow a sliding vertex.
@@ -354,7 +491,7 @@ fn slide_vertices(
     arcs: &mut [Vec<Point>; 4],
     a1: &Polygon,
     a2: &Polygon,
-    lambda: f64,
+    objective: Objective,
     d: f64,
     current: &mut (f64, f64),
 ) -> bool {
@@ -381,7 +518,7 @@ fn slide_vertices(
             let last = trial[(k + 3) % 4].len() - 1;
             trial[(k + 3) % 4][last] = v[k];
             if let Some(f) = phis(&trial_layout, &trial, a1, a2)
-                && lambda * f.0 + (1.0 - lambda) * f.1 < lambda * current.0 + (1.0 - lambda) * current.1
+                && objective.value(f) < objective.value(*current)
             {
                 (*layout, *arcs, *current, moved) = (trial_layout, trial, f, true);
                 break;

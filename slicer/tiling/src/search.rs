@@ -8,7 +8,7 @@ use serde::Serialize;
 use dualtile_cancel::Cancel;
 
 use crate::candidates::candidate_vertices;
-use crate::flow::{FlowOptions, State, flow, flow_observed, measured};
+use crate::flow::{FlowOptions, Objective, State, flow, flow_observed, measured};
 use crate::morph::{Coupled, MorphOptions, morph, polish};
 use crate::rules::{Layout, Rule, nearest_parallelogram, pin_arcs, split_arcs};
 use crate::shape::Shape;
@@ -47,24 +47,31 @@ pub struct SearchOptions {
     pub mirror: bool,
     /// Morph options (λ, weights, sample counts).
     pub morph: MorphOptions,
-    /// The best this many finished schemes (at least the `top_k` asked for;
-    /// 0: none) get the hollow's phi from the search on phi itself
-    /// ([`polish`]) and are ranked again (default 4). In `suggest`, 0 also
-    /// leaves the refined shapes unpolished.
+    /// The best this many finished schemes of each candidate set (at least
+    /// the `top_k` asked for; 0: none) get the hollow's phi from the search
+    /// on phi itself ([`polish`]) and are ranked again (default 4). In
+    /// `suggest`, 0 also leaves the refined shapes unpolished.
     pub polish: usize,
     /// The area flow run on the polished schemes at λ; a scheme keeps its
     /// result only where Liu's E falls ([`crate::flow`]).
     pub flow: FlowOptions,
     /// Choose λ per pair instead of using `morph.lambda` (default empty,
-    /// which is Liu's fixed λ; [`AUTO_LAMBDAS`] is what `--lambda auto`
-    /// uses): the polished schemes are flowed at each of these λ in turn,
-    /// each flow starting where the previous ended, and the state on the way
-    /// with the lowest [`target_score`] wins; its `energy` is E at the λ it
-    /// was reached with (recorded as `Coupled::lambda`).
+    /// which is Liu's fixed λ): the polished schemes are flowed at each of
+    /// these λ in turn, each flow starting where the previous ended, and the
+    /// state on the way with the lowest [`target_score`] wins; its `energy`
+    /// is E at the λ it was reached with (recorded as `Coupled::lambda`).
+    /// [`WALKED_LAMBDAS`] was `--lambda auto` before [`Self::auto_sharpness`].
     pub auto_lambdas: Vec<f64>,
+    /// After the `auto_lambdas` (if any), flow the polished schemes on a
+    /// smooth max(φ1 / 0.15, φ2 / 0.30) of this sharpness (default 0: off;
+    /// [`AUTO_SHARPNESS`] in `--lambda auto`), keeping the best state as
+    /// above; E is then taken at the weight the smooth max puts on the solid
+    /// at that state.
+    pub auto_sharpness: f64,
     /// Also enumerate the candidates of these counts (default none): each
     /// count spreads its uniform samples differently, so the union holds
-    /// schemes neither has alone.
+    /// schemes neither has alone. Every set gets its own shortlist per rule
+    /// and its own `polish` best schemes.
     pub extra_candidates: Vec<usize>,
     /// Polled per scheme and per morph; once set, the search returns
     /// [`SearchError::Cancelled`] (default: never).
@@ -72,31 +79,68 @@ pub struct SearchOptions {
 }
 
 impl SearchOptions {
-    /// The automatic trade-off (`dualtile tile --lambda auto`): λ chosen per
-    /// pair from [`AUTO_LAMBDAS`], the best 8 schemes (not 4) polished and
-    /// traded; Liu's fixed-λ default is left unchanged. Adding
-    /// `extra_candidates = [24]` measured better on bird/fish only (hollow
-    /// 0.243 -> 0.232, swan/lily 0.295 -> 0.296) for 1.5x the time; so
-    /// did `flow.slide = `[`SLIDE_MEASURED`] (below), off for its time.
+    /// The automatic trade-off (`dualtile tile --lambda auto`): the schemes
+    /// of 20 and of 16 candidates, the best 4 of each polished and flowed
+    /// straight on the smooth max of [`target_score`], a step that crosses
+    /// the balance φ1 / 0.15 = φ2 / 0.30 bisected for it; Liu's fixed-λ
+    /// default is left unchanged. Measured in the README (Tilings): all
+    /// five measured pairs meet both targets, where the λ walk
+    /// ([`WALKED_LAMBDAS`], 8 schemes of 20 candidates) left camel/dog at
+    /// 0.158/0.317, in less time.
     pub fn auto_trade() -> Self {
-        Self { auto_lambdas: AUTO_LAMBDAS.to_vec(), polish: 8, ..Self::default() }
+        let mut o = Self {
+            auto_sharpness: AUTO_SHARPNESS,
+            extra_candidates: AUTO_EXTRA_CANDIDATES.to_vec(),
+            polish: 4,
+            ..Self::default()
+        };
+        o.flow.balance = Some((TARGET_PHI_SOLID, TARGET_PHI_HOLLOW));
+        o
+    }
+
+    /// Whether the polished schemes are traded for [`target_score`].
+    pub fn trades(&self) -> bool {
+        !self.auto_lambdas.is_empty() || self.auto_sharpness > 0.0
+    }
+
+    /// The flows of a trade, in order.
+    fn trade_objectives(&self) -> Vec<Objective> {
+        let mut out: Vec<Objective> = self.auto_lambdas.iter().map(|&l| Objective::Weighted(l)).collect();
+        if self.auto_sharpness > 0.0 {
+            out.push(Objective::Target {
+                solid: TARGET_PHI_SOLID,
+                hollow: TARGET_PHI_HOLLOW,
+                sharpness: self.auto_sharpness,
+            });
+        }
+        out
     }
 }
 
 /// The vertex slide measured with the automatic trade-off (share of the
-/// diagonal): camel/dog 0.158/0.317 -> 0.157/0.311, bird/fish 0.127/0.243 ->
-/// 0.128/0.240, camel/cat 0.146/0.261 -> 0.106/0.287, swan/lily unchanged
-/// (1% changed nothing, 0.25% about the same), for about 1.4x the time of
-/// an auto run, which is already near the 1 s budget: not used by default.
+/// diagonal), with the λ walk: camel/dog 0.158/0.317 -> 0.157/0.311,
+/// bird/fish 0.127/0.243 -> 0.128/0.240, camel/cat 0.146/0.261 ->
+/// 0.106/0.287, swan/lily unchanged (1% changed nothing, 0.25% about the
+/// same), for about 1.4x the time of an auto run; with the smooth-max
+/// trade only bird/fish gained (0.108/0.221 -> 0.105/0.212), for 1.5x the
+/// time: not used by default.
 pub const SLIDE_MEASURED: f64 = 0.005;
 
 /// The fidelity targets the automatic λ aims at (φ of Eq. 3).
 pub const TARGET_PHI_SOLID: f64 = 0.15;
 pub const TARGET_PHI_HOLLOW: f64 = 0.30;
-/// λ values the automatic choice walks through (measured against
-/// 0.5, 0.4, 0.35, 0.3, 0.25, 0.2 and 0.35, 0.2: as good or better, in
-/// half the time of the six).
-pub const AUTO_LAMBDAS: [f64; 3] = [0.4, 0.3, 0.2];
+/// λ values the automatic choice walked through before the smooth max
+/// (measured against 0.5, 0.4, 0.35, 0.3, 0.25, 0.2 and 0.35, 0.2: as good
+/// or better, in half the time of the six). Walking them before the smooth
+/// max measured no better on camel/dog, at 2x the time.
+pub const WALKED_LAMBDAS: [f64; 3] = [0.4, 0.3, 0.2];
+/// Sharpness of the smooth max in `--lambda auto` (5, 10, 20, 50 and 200
+/// measured within 0.01 of each other; 20 was best on the five pairs).
+pub const AUTO_SHARPNESS: f64 = 20.0;
+/// The second candidate count of `--lambda auto` (24 instead: camel/dog
+/// 0.159/0.323; 16 and 24 both, 3 schemes of each set: every pair as good
+/// or better than 16 alone, for 1.5x the enumeration).
+pub const AUTO_EXTRA_CANDIDATES: [usize; 1] = [16];
 
 /// max(φ1 / 0.15, φ2 / 0.30): at most 1 when both targets are met.
 pub fn target_score(c: &Coupled) -> f64 {
@@ -119,6 +163,7 @@ impl Default for SearchOptions {
             polish: 4,
             flow: FlowOptions::default(),
             auto_lambdas: Vec::new(),
+            auto_sharpness: 0.0,
             extra_candidates: Vec::new(),
             cancel: Cancel::never(),
         }
@@ -149,6 +194,9 @@ impl SearchOptions {
         }
         if let Some(l) = self.auto_lambdas.iter().find(|l| !(0.0..=1.0).contains(*l)) {
             return bad("auto_lambdas", "between 0 and 1", l.to_string());
+        }
+        if !(self.auto_sharpness.is_finite() && self.auto_sharpness >= 0.0) {
+            return bad("auto_sharpness", "finite and at least 0", self.auto_sharpness.to_string());
         }
         if self.rules.is_empty() {
             return bad("rules", "at least one rule", "none".into());
@@ -205,6 +253,9 @@ pub struct Scheme {
     pub hollow: Polygon,
     tar: Tar,
     iq: f64,
+    /// Which candidate set it came from (0: `candidates`, k: the k-th of
+    /// `extra_candidates`).
+    pub source: usize,
 }
 
 /// Every valid scheme for S1, in enumeration order (candidate quadruples in
@@ -212,10 +263,10 @@ pub struct Scheme {
 pub fn schemes(s1: &Shape, options: &SearchOptions) -> Vec<Scheme> {
     let mut all = schemes_with(s1, options, options.candidates);
     // Another count places the uniform samples elsewhere: a wider set, not a finer one.
-    for &count in &options.extra_candidates {
+    for (source, &count) in options.extra_candidates.iter().enumerate() {
         for s in schemes_with(s1, options, count) {
             if !all.iter().any(|t| t.rule == s.rule && t.layout.vertices == s.layout.vertices) {
-                all.push(s);
+                all.push(Scheme { source: source + 1, ..s });
             }
         }
     }
@@ -285,7 +336,7 @@ fn schemes_with(s1: &Shape, options: &SearchOptions, candidates: usize) -> Vec<S
             }
             let tar = Tar::of(&hollow, match_n);
             let iq = hollow.compactness();
-            Some(Scheme { rule, indices: idx, layout, arcs, hollow, tar, iq })
+            Some(Scheme { rule, indices: idx, layout, arcs, hollow, tar, iq, source: 0 })
         })
         .collect()
 }
@@ -343,8 +394,17 @@ fn shortlist(
     scored.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     // The best few of every rule, so that each rule gets its chance at the morph.
     let mut out = Vec::new();
-    for rule in rules {
-        out.extend(scored.iter().filter(|(_, i)| schemes[*i].rule == *rule).take(per_rule).copied());
+    let sources = schemes.iter().map(|s| s.source).max().map_or(0, |m| m + 1);
+    for source in 0..sources {
+        for rule in rules {
+            out.extend(
+                scored
+                    .iter()
+                    .filter(|(_, i)| schemes[*i].rule == *rule && schemes[*i].source == source)
+                    .take(per_rule)
+                    .copied(),
+            );
+        }
     }
     out
 }
@@ -405,7 +465,23 @@ pub fn tile(s1: &Shape, s2: &Shape, top_k: usize, options: &SearchOptions) -> Re
     // Stable: ties keep the unmirrored, lower-index scheme first.
     options.cancel.check().map_err(|_| SearchError::Cancelled)?;
     done.sort_by(|a, b| a.coupled.energy.total_cmp(&b.coupled.energy));
-    let polished = if options.polish == 0 { 0 } else { options.polish.max(top_k).min(done.len()) };
+    if !options.extra_candidates.is_empty() {
+        // The best `polish` of every candidate set first (stable: each set keeps its order by E).
+        let mut taken = vec![0usize; options.extra_candidates.len() + 1];
+        let (mut front, mut back) = (Vec::new(), Vec::new());
+        for c in done.drain(..) {
+            if taken[c.scheme.source] < options.polish {
+                taken[c.scheme.source] += 1;
+                front.push(c);
+            } else {
+                back.push(c);
+            }
+        }
+        front.extend(back);
+        done = front;
+    }
+    let sets = options.extra_candidates.len() + 1;
+    let polished = if options.polish == 0 { 0 } else { (options.polish * sets).max(top_k).min(done.len()) };
     done[..polished].par_iter_mut().for_each(|c| {
         if !options.cancel.is_cancelled() {
             polish(&mut c.coupled, &options.morph);
@@ -414,8 +490,9 @@ pub fn tile(s1: &Shape, s2: &Shape, top_k: usize, options: &SearchOptions) -> Re
         }
     });
     options.cancel.check().map_err(|_| SearchError::Cancelled)?;
-    done.sort_by(|a, b| a.coupled.energy.total_cmp(&b.coupled.energy));
-    if !options.auto_lambdas.is_empty() {
+    if options.trades() {
+        // Only the polished schemes are traded, whatever the E of the rest.
+        done[..polished].sort_by(|a, b| a.coupled.energy.total_cmp(&b.coupled.energy));
         done[..polished].par_iter_mut().for_each(|c| trade(c, s1, options));
         options.cancel.check().map_err(|_| SearchError::Cancelled)?;
         // The traded schemes first, by score; the rest keep their order.
@@ -424,6 +501,8 @@ pub fn tile(s1: &Shape, s2: &Shape, top_k: usize, options: &SearchOptions) -> Re
                 .total_cmp(&target_score(&b.coupled))
                 .then(a.coupled.energy.total_cmp(&b.coupled.energy))
         });
+    } else {
+        done.sort_by(|a, b| a.coupled.energy.total_cmp(&b.coupled.energy));
     }
     if done.is_empty() {
         return Err(no_scheme());
@@ -456,36 +535,44 @@ fn flow_at_lambda(c: &mut Candidate, s1: &Shape, options: &SearchOptions) {
     }
 }
 
-/// Walks λ down [`AUTO_LAMBDAS`], flowing from the previous λ's result,
-/// and keeps the state on the way with the lowest [`target_score`]: the
-/// flow trades area between the tiles almost all at once when λ crosses
-/// area(T1) / (area(T1) + area(T2)), so the best trade is usually a state
-/// in the middle of one flow, not its end.
+/// Flows the scheme at each weighted λ of `auto_lambdas` in turn and then
+/// on the smooth max of [`target_score`] (if `auto_sharpness` > 0), each
+/// flow from where the previous ended, and keeps the state on the way with
+/// the lowest [`target_score`]: the flow trades area between the tiles
+/// almost all at once (every traded mm² costs one tile what it gains the
+/// other), so the best trade is usually a state in the middle of a flow,
+/// often inside one step ([`FlowOptions::balance`]).
 fn trade(c: &mut Candidate, s1: &Shape, options: &SearchOptions) {
-    // (score, arcs, S1 and S2 as aligned, λ, layout) of the best state seen.
-    type Kept = (f64, [Vec<Point>; 4], Polygon, Polygon, f64, Layout);
+    // (score, arcs, S1 and S2 as aligned, objective, φ, layout) of the best state seen.
+    type Kept = (f64, [Vec<Point>; 4], Polygon, Polygon, Objective, (f64, f64), Layout);
     let score = |p: (f64, f64)| (p.0 / TARGET_PHI_SOLID).max(p.1 / TARGET_PHI_HOLLOW);
     let mut kept: Option<Kept> = None;
     let mut current = c.coupled.clone();
     let mut layout = c.scheme.layout.clone();
     let m = options.morph.match_points;
-    for &lambda in &options.auto_lambdas {
+    for objective in options.trade_objectives() {
         if options.cancel.is_cancelled() {
             return;
         }
         let mut observe = |s: State| {
             let v = score(s.phi);
             if kept.as_ref().is_none_or(|k| v < k.0) {
-                kept = Some((v, s.arcs.clone(), s.s1_aligned.clone(), s.s2_aligned.clone(), lambda, s.layout.clone()));
+                let arcs = s.arcs.clone();
+                let (a1, a2) = (s.s1_aligned.clone(), s.s2_aligned.clone());
+                kept = Some((v, arcs, a1, a2, objective, s.phi, s.layout.clone()));
             }
         };
         let s2 = current.s2_aligned.clone();
-        if let Some(f) = flow_observed(&mut layout, &current, &s1.outline, &s2, lambda, m, &options.flow, &mut observe)
+        let lambda = objective.lambda_at(current.solid.phi, current.hollow.phi);
+        if let Some(f) =
+            flow_observed(&mut layout, &current, &s1.outline, &s2, objective, lambda, m, &options.flow, &mut observe)
         {
             current = f;
         }
     }
-    let Some((_, arcs, a1, a2, lambda, layout)) = kept else { return };
+    let Some((_, arcs, a1, a2, objective, phi, layout)) = kept else { return };
+    // E is reported at the weight the state was reached with.
+    let lambda = objective.lambda_at(phi.0, phi.1);
     if let Some(found) = measured(&layout, arcs, &a1, &a2, lambda, m, c.coupled.weights, options.flow.icp_steps)
         && target_score(&found) < target_score(&c.coupled)
     {

@@ -82,10 +82,29 @@ fn the_automatic_lambda_trades_solid_fidelity_for_hollow() {
     // The hollow gains, the solid pays, within the slack the targets leave.
     let (fs, fh, as_, ah) = (f.solid.phi, f.hollow.phi, a.solid.phi, a.hollow.phi);
     assert!(ah < fh - 0.05 && as_ <= 0.2, "solid {fs} -> {as_}, hollow {fh} -> {ah}");
-    assert!(a.lambda < 0.5 && dualtile_tiling::search::AUTO_LAMBDAS.contains(&a.lambda));
+    assert!(sa <= 1.0, "both targets met: solid {as_}, hollow {ah}");
+    assert!((0.0..=1.0).contains(&a.lambda), "λ {}", a.lambda);
     let expected = a.lambda * a.solid.f() + (1.0 - a.lambda) * a.hollow.f();
     assert!((a.energy - expected).abs() < 1e-12, "E is measured at the chosen λ");
     let tiling = Tiling::from_candidate(&auto[0], "swan", "lily", a.lambda);
     check_tiling(&tiling).unwrap();
     assert_eq!(tiling.lambda, a.lambda);
+}
+
+/// (solid, hollow, highest phi solid, highest phi hollow) under
+/// `--lambda auto`: the README's numbers plus a small margin, inside the
+/// targets (0.15 / 0.30).
+const AUTO_PAIRS: [(&str, &str, f64, f64); 2] = [("camel", "dog", 0.15, 0.30), ("bird", "fish", 0.115, 0.23)];
+
+#[test]
+fn the_automatic_lambda_meets_both_targets_on_camel_dog_and_bird_fish() {
+    let shapes = library::builtin();
+    let find = |n: &str| shapes.iter().find(|s| s.name == n).unwrap_or_else(|| panic!("{n} is shipped")).clone();
+    for (a, b, max_solid, max_hollow) in AUTO_PAIRS {
+        let found = tile(&find(a), &find(b), 1, &SearchOptions::auto_trade()).unwrap();
+        let c = &found[0].coupled;
+        assert!(c.solid.phi <= max_solid && c.hollow.phi <= max_hollow, "{a}/{b}: {} / {}", c.solid.phi, c.hollow.phi);
+        let tiling = Tiling::from_candidate(&found[0], a, b, c.lambda);
+        check_tiling(&tiling).unwrap();
+    }
 }

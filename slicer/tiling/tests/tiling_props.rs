@@ -18,8 +18,13 @@ fn fast_options(rule: Rule) -> SearchOptions {
     // The nearest-shape coupling is off by default; its tiles must be valid too.
     m.nearest_rounds = 1;
     o.morph = m;
-    // The automatic λ deforms the tiles most: its trades must tile too.
+    // The automatic λ deforms the tiles most: its trades must tile too, the
+    // weighted walk, the smooth max and the states bisected inside a step,
+    // with a second candidate set beside the first.
     o.auto_lambdas = vec![0.3];
+    o.auto_sharpness = dualtile_tiling::search::AUTO_SHARPNESS;
+    o.flow.balance = Some((dualtile_tiling::search::TARGET_PHI_SOLID, dualtile_tiling::search::TARGET_PHI_HOLLOW));
+    o.extra_candidates = vec![8];
     // Sliding vertices rebuild the layout: the lattice must still tile.
     o.flow.slide = 0.005;
     o
