@@ -50,7 +50,7 @@ fn main() {
         return;
     }
     let find = |n: &str| library.iter().find(|s| s.name == n).cloned();
-    for (a, b) in [("camel", "dog"), ("swan", "lily"), ("bird", "fish")] {
+    for (a, b) in [("camel", "dog"), ("swan", "lily"), ("bird", "fish"), ("camel", "cat"), ("swan", "bell")] {
         let (Some(s1), Some(s2)) = (find(a), find(b)) else { continue };
         let t = Instant::now();
         let enumerated = dualtile_tiling::search::schemes(&s1, &opts).len();

@@ -10,8 +10,10 @@
 //! with its aligned source is ±1 per unit area depending on which side of
 //! the source boundary the point lies, so the speed is the signed distance
 //! to each aligned source (clamped to a band, where it becomes that sign),
-//! weighted by λ / area(T1) and (1 − λ) / area(T2). Steps are accepted only
-//! when λ·φ1 + (1 − λ)·φ2 falls and both tiles stay simple; every round
+//! weighted by λ / area(T1) and (1 − λ) / area(T2) (for another
+//! [`Objective`] of (φ1, φ2), by its partial derivatives instead of λ and
+//! 1 − λ). Steps are accepted only when the objective falls and both tiles
+//! stay simple; every round
 //! re-aligns S1 and S2 to the current tiles by ICP, which is what lets
 //! both tiles improve together (Koizumi & Sugihara's alternation of shape
 //! fit and alignment, on areas instead of point distances).
@@ -116,22 +118,31 @@ impl Objective {
     }
 }
 
-/// Signed distance from `p` to `ring`'s boundary: positive inside.
-/// One pass over the edges for both the distance and the crossing parity;
-/// the parity need not be exact on the boundary, where the flow treats
-/// anything within `FlowOptions::on_boundary` as on it anyway.
-fn signed_distance(ring: &Polygon, p: Point) -> f64 {
+/// Signed distance from `p` to `ring`'s boundary, positive inside, its
+/// size capped at `cap` (the flow never needs more: it only compares it
+/// with the step and the boundary band, both below the cap). One pass over
+/// the edges for the crossing parity; the distance is only worked out for
+/// edges whose box comes within the cap. The parity need not be exact on
+/// the boundary, where the flow treats anything within
+/// `FlowOptions::on_boundary` as on it anyway.
+fn signed_distance(ring: &Polygon, p: Point, cap: f64) -> f64 {
     let pts = ring.points();
-    let mut best = f64::INFINITY;
+    let mut best = cap * cap;
     let mut inside = false;
     for (i, &a) in pts.iter().enumerate() {
         let b = pts[(i + 1) % pts.len()];
         let d = b - a;
-        let len2 = d.length_squared();
-        let t = if len2 > 0.0 { ((p - a).dot(d) / len2).clamp(0.0, 1.0) } else { 0.0 };
-        best = best.min((a + d * t).distance_squared(p));
         if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) / (b.y - a.y) * d.x {
             inside = !inside;
+        }
+        let near = p.x >= a.x.min(b.x) - cap
+            && p.x <= a.x.max(b.x) + cap
+            && p.y >= a.y.min(b.y) - cap
+            && p.y <= a.y.max(b.y) + cap;
+        if near {
+            let len2 = d.length_squared();
+            let t = if len2 > 0.0 { ((p - a).dot(d) / len2).clamp(0.0, 1.0) } else { 0.0 };
+            best = best.min((a + d * t).distance_squared(p));
         }
     }
     if inside { best.sqrt() } else { -best.sqrt() }
@@ -184,7 +195,10 @@ impl Frame<'_> {
     /// placed copy q) that lowers the objective to first order, at most
     /// `h` and never past the source boundary where the rate changes sign.
     fn delta(&self, p: Point, q: Point, h: f64) -> f64 {
-        let (d1, d2) = (signed_distance(self.a1, p), signed_distance(self.a2, q));
+        // Twice the larger of the step and the band: a capped distance
+        // compares with both exactly as the true one would.
+        let cap = 2.0 * h.max(self.on);
+        let (d1, d2) = (signed_distance(self.a1, p, cap), signed_distance(self.a2, q, cap));
         let (l1, l2) = (self.grad.0 / self.area.0, self.grad.1 / self.area.1);
         let (keep1, keep2) = (1.0 - self.phi.0, 1.0 - self.phi.1);
         // d(xor)/d(area) is −1 where a tile grows into its source and

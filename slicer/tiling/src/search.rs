@@ -118,12 +118,12 @@ impl SearchOptions {
 }
 
 /// The vertex slide measured with the automatic trade-off (share of the
-/// diagonal), with the λ walk: camel/dog 0.158/0.317 -> 0.157/0.311,
+/// diagonal). With the λ walk: camel/dog 0.158/0.317 -> 0.157/0.311,
 /// bird/fish 0.127/0.243 -> 0.128/0.240, camel/cat 0.146/0.261 ->
 /// 0.106/0.287, swan/lily unchanged (1% changed nothing, 0.25% about the
-/// same), for about 1.4x the time of an auto run; with the smooth-max
-/// trade only bird/fish gained (0.108/0.221 -> 0.105/0.212), for 1.5x the
-/// time: not used by default.
+/// same), for about 1.4x the time. With the smooth max: bird/fish
+/// 0.108/0.221 -> 0.107/0.215, swan/bell 0.078/0.168 -> 0.076/0.172, the
+/// other three unchanged, for about 2x the time: not used by default.
 pub const SLIDE_MEASURED: f64 = 0.005;
 
 /// The fidelity targets the automatic λ aims at (φ of Eq. 3).
@@ -131,15 +131,19 @@ pub const TARGET_PHI_SOLID: f64 = 0.15;
 pub const TARGET_PHI_HOLLOW: f64 = 0.30;
 /// λ values the automatic choice walked through before the smooth max
 /// (measured against 0.5, 0.4, 0.35, 0.3, 0.25, 0.2 and 0.35, 0.2: as good
-/// or better, in half the time of the six). Walking them before the smooth
-/// max measured no better on camel/dog, at 2x the time.
+/// or better, in half the time of the six). Walked before the smooth max
+/// they measured within 0.01 on four pairs (swan/bell 0.078/0.168 ->
+/// 0.072/0.144) for about 2x the time: not used by `--lambda auto`.
 pub const WALKED_LAMBDAS: [f64; 3] = [0.4, 0.3, 0.2];
-/// Sharpness of the smooth max in `--lambda auto` (5, 10, 20, 50 and 200
-/// measured within 0.01 of each other; 20 was best on the five pairs).
+/// Sharpness of the smooth max in `--lambda auto`: 5 and 10 measured
+/// worse on bird/fish and swan/bell (0.089/0.230, 0.063/0.184 at 5), 50
+/// and 200 within 0.005 of 20 on every pair.
 pub const AUTO_SHARPNESS: f64 = 20.0;
-/// The second candidate count of `--lambda auto` (24 instead: camel/dog
-/// 0.159/0.323; 16 and 24 both, 3 schemes of each set: every pair as good
-/// or better than 16 alone, for 1.5x the enumeration).
+/// The second candidate count of `--lambda auto`. Without one (8 schemes
+/// of 20 candidates) camel/dog reached 0.152/0.321; with 24 instead of 16,
+/// 0.159/0.323; with 16 and 24 both (3 schemes of each set) every pair as
+/// good or better than with 16 alone (bird/fish 0.087/0.204), for about
+/// 2.5x the time.
 pub const AUTO_EXTRA_CANDIDATES: [usize; 1] = [16];
 
 /// max(φ1 / 0.15, φ2 / 0.30): at most 1 when both targets are met.
