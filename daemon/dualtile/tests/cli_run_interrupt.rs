@@ -60,11 +60,18 @@ fn ctrl_c_during_the_computation_stops_the_stage_and_publishes_nothing() {
         assert!(start.elapsed() < Duration::from_secs(30), "the run never started");
         std::thread::sleep(Duration::from_millis(20));
     }
-    std::thread::sleep(Duration::from_millis(300));
+    std::thread::sleep(Duration::from_millis(100));
     sigint(&child);
     let (status, stdout, stderr) = wait(child, Duration::from_secs(10));
     assert_eq!(status.code(), Some(130), "{stdout}\n{stderr}");
-    assert!(stderr.contains("interrupted: the tiling stage was stopped; nothing was published"), "{stderr}");
+    // Which stage was running depends on the machine's speed (the tiling takes about half a second in the dev
+    // profile); whichever it was, it stops and publishes nothing.
+    let stopped = stderr.lines().any(|l| {
+        l.strip_prefix("interrupted: the ")
+            .and_then(|rest| rest.split_once(" stage was stopped; nothing was published"))
+            .is_some_and(|(stage, _)| !stage.is_empty() && !stage.contains(' '))
+    });
+    assert!(stopped, "{stderr}");
     assert!(!stdout.contains("artifacts:"), "no summary for a stopped run: {stdout}");
     let left: Vec<_> = std::fs::read_dir(out.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert!(left.is_empty(), "the stopped run left {left:?}");
