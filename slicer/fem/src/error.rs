@@ -39,6 +39,11 @@ pub enum ShellError {
     VertexIndex { triangle: usize, vertex: usize, vertices: usize },
     #[error("triangle {triangle} is degenerate")]
     DegenerateTriangle { triangle: usize },
+    #[error(
+        "the wall cannot be offset without turning a prism inside out at triangle {triangle} (near {at:?} mm; \
+         volume ratio {ratio:.3}): the mid-surface folds tighter than its wall there"
+    )]
+    InvertedPrism { triangle: usize, at: [f64; 3], ratio: f64 },
     #[error("extruded solid: {0}")]
     Mesh(MeshError),
 }

@@ -19,6 +19,7 @@ pub mod load;
 pub mod mesh;
 pub mod midsurface;
 pub mod model;
+pub mod offset;
 pub mod output;
 pub mod rigid;
 pub mod shell;

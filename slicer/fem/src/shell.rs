@@ -1,6 +1,6 @@
 //! From a shell's mid-surface and per-vertex wall thickness to a conforming tetrahedral solid.
 //!
-//! Each surface vertex is offset along its normal to `layers + 1` levels through the wall; each triangle × layer is a
+//! Each surface vertex is offset along a smoothed normal (see [`crate::offset`]) to `layers + 1` levels through the wall; each triangle × layer is a
 //! prism cut into three tetrahedra. The cut of every quad side is chosen from the global vertex numbers alone (the
 //! diagonal leaves the lower-numbered vertex's lower level), so the two prisms that share a side cut it the same way
 //! and the mesh conforms, and an ordering can never produce the one cyclic, uncuttable prism.
@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 use crate::element::{add, cross, norm, scale, sub};
 use crate::error::ShellError;
 use crate::mesh::TetMesh;
+use crate::offset::{directions, layer_tets, level_offset};
 
 /// An indexed triangle mesh (mm): the shell's mid-surface. Triangles are counter-clockwise seen from the outer side.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -46,6 +47,11 @@ pub struct ShellSolid {
     pub mesh: TetMesh,
     /// `vertex_of_node[n]` is the mid-surface vertex node `n` lies above or below.
     pub vertex_of_node: Vec<u32>,
+    /// Vertices whose offset direction had to be relaxed beyond the smoothed normal so no prism inverts.
+    pub relaxed_vertices: usize,
+    /// Smallest volume of a tetrahedron relative to the same tetrahedron in the straight prism over its triangle
+    /// (all corners offset along the triangle's normal): positive means no element is inverted.
+    pub min_volume_ratio: f64,
 }
 
 /// Extrudes `surface` by `thickness[v]` (mm, centred on the mid-surface) into tetrahedra.
@@ -70,7 +76,6 @@ pub fn extrude_shell(
     if let Some(v) = surface.positions.iter().position(|p| p.iter().any(|c| !c.is_finite())) {
         return Err(ShellError::NonFinite { vertex: v });
     }
-    let mut normals = vec![[0.0; 3]; nv];
     for (t, tri) in surface.triangles.iter().enumerate() {
         if let Some(&v) = tri.iter().find(|&&v| v as usize >= nv) {
             return Err(ShellError::VertexIndex { triangle: t, vertex: v as usize, vertices: nv });
@@ -79,53 +84,47 @@ pub fn extrude_shell(
             return Err(ShellError::DegenerateTriangle { triangle: t });
         }
         let p = tri.map(|v| surface.positions[v as usize]);
-        // Area-weighted: the cross product's length is twice the area.
-        let n = cross(sub(p[1], p[0]), sub(p[2], p[0]));
-        if norm(n) == 0.0 {
+        if norm(cross(sub(p[1], p[0]), sub(p[2], p[0]))) == 0.0 {
             return Err(ShellError::DegenerateTriangle { triangle: t });
         }
-        for &v in tri {
-            normals[v as usize] = add(normals[v as usize], n);
-        }
     }
-    let levels = options.layers + 1;
+    let layers = options.layers;
+    let offsets = directions(&surface.positions, &surface.triangles, thickness, layers)?;
+    let levels = layers + 1;
     let mut nodes = Vec::with_capacity(nv * levels);
     let mut vertex_of_node = Vec::with_capacity(nv * levels);
     let mut outer = Vec::with_capacity(nv * levels);
     let mut inner = Vec::with_capacity(nv * levels);
     for v in 0..nv {
-        let len = norm(normals[v]);
-        if len == 0.0 {
-            // An unused vertex gets nodes too (indices stay simple) but no element touches them.
-            normals[v] = [0.0, 0.0, 1.0];
-        } else {
-            normals[v] = scale(normals[v], 1.0 / len);
-        }
         for k in 0..levels {
-            let s = thickness[v] * (k as f64 / options.layers as f64 - 0.5);
-            nodes.push(add(surface.positions[v], scale(normals[v], s)));
+            let s = level_offset(thickness[v], k, layers);
+            nodes.push(add(surface.positions[v], scale(offsets.dirs[v], s)));
             vertex_of_node.push(v as u32);
-            outer.push(k == options.layers);
+            outer.push(k == layers);
             inner.push(k == 0);
         }
     }
-    let id = |v: u32, k: usize| v * levels as u32 + k as u32;
-    let mut tets = Vec::with_capacity(surface.triangles.len() * options.layers * 3);
+    let id = |(v, k): (u32, usize)| v * levels as u32 + k as u32;
+    let mut tets = Vec::with_capacity(surface.triangles.len() * layers * 3);
     for tri in &surface.triangles {
         let mut s = *tri;
         s.sort_unstable();
-        let [p, q, r] = s;
-        for k in 0..options.layers {
-            let (pb, qb, rb) = (id(p, k), id(q, k), id(r, k));
-            let (pt, qt, rt) = (id(p, k + 1), id(q, k + 1), id(r, k + 1));
-            tets.push([pb, qb, rb, rt]);
-            tets.push([pb, qb, qt, rt]);
-            tets.push([pb, pt, qt, rt]);
+        for k in 0..layers {
+            tets.extend(layer_tets(s, k).map(|tet| tet.map(id)));
         }
     }
     let mesh =
         TetMesh::new(nodes, tets).map_err(ShellError::Mesh)?.with_sheets(outer, inner).map_err(ShellError::Mesh)?;
-    Ok(ShellSolid { mesh, vertex_of_node })
+    // Every prism is positively oriented and neighbours cut shared sides alike, so this holds for a consistently
+    // oriented, manifold mid-surface; it is checked anyway, as the solver's precondition, so a mid-surface that is
+    // not one is refused here, naming the edge, rather than analysed as a cracked solid.
+    mesh.check_watertight().map_err(ShellError::Mesh)?;
+    Ok(ShellSolid {
+        mesh,
+        vertex_of_node,
+        relaxed_vertices: offsets.relaxed,
+        min_volume_ratio: offsets.min_volume_ratio,
+    })
 }
 
 #[cfg(test)]
@@ -197,6 +196,97 @@ mod tests {
         }
         let exact = 4.0 / 3.0 * std::f64::consts::PI * (16f64.powi(3) - 14f64.powi(3));
         assert!((solid.mesh.volume() / exact - 1.0).abs() < 0.05);
+    }
+
+    /// Splits edge `a`–`c` at `b` (a new vertex at `at`) in every triangle that has it.
+    fn split_edge(s: &mut SurfaceMesh, a: u32, c: u32, at: [f64; 3]) -> u32 {
+        let b = s.positions.len() as u32;
+        s.positions.push(at);
+        let mut out = Vec::new();
+        for t in &s.triangles {
+            let k = (0..3).find(|&k| [t[k], t[(k + 1) % 3]] == [a, c] || [t[k], t[(k + 1) % 3]] == [c, a]);
+            match k {
+                Some(k) => {
+                    let (u, w, x) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
+                    out.push([u, b, x]);
+                    out.push([b, w, x]);
+                }
+                None => out.push(*t),
+            }
+        }
+        s.triangles = out;
+        b
+    }
+
+    /// What a hole outline passing close to a facet's corner leaves in a cut mid-surface: coarse 4 mm facets on a
+    /// 30 mm sphere, and a vertex 0.02 mm from a corner with triangles of that width between them. The two
+    /// vertices' one-ring normals differ by the facets' turn (about 4°), so offsetting half a 1.2 mm wall along
+    /// them moves their inner ends past each other; the extrusion along them had inverted prisms and an
+    /// inconsistently oriented boundary. The smoothed directions must give a closed solid with no inverted element.
+    #[test]
+    fn a_triangle_far_smaller_than_the_wall_does_not_turn_over() {
+        let r = 30.0;
+        let mut s = crate::generate::grid_surface(6, 6, 24.0, 24.0, |p| {
+            let d = [p[0] - 12.0, p[1] - 12.0, r];
+            let n = norm(d);
+            [12.0 + r * d[0] / n, 12.0 + r * d[1] / n, r * d[2] / n - r]
+        });
+        let (a, c) = (3 + 7 * 3, 4 + 7 * 3);
+        let (pa, pc) = (s.positions[a as usize], s.positions[c as usize]);
+        let towards = scale(sub(pc, pa), 1.0 / norm(sub(pc, pa)));
+        let b = split_edge(&mut s, a, c, add(pa, scale(towards, 0.02)));
+        let half = 0.6;
+
+        // The defect is real: along one-ring normals a triangle at the new vertex turns over on the inner sheet.
+        let mut ring = vec![[0.0; 3]; s.positions.len()];
+        for t in &s.triangles {
+            let p = t.map(|v| s.positions[v as usize]);
+            let n = cross(sub(p[1], p[0]), sub(p[2], p[0]));
+            for &v in t {
+                ring[v as usize] = add(ring[v as usize], n);
+            }
+        }
+        let turned = s.triangles.iter().filter(|t| t.contains(&b)).any(|t| {
+            let p = t.map(|v| s.positions[v as usize]);
+            let q = t.map(|v| sub(s.positions[v as usize], scale(ring[v as usize], half / norm(ring[v as usize]))));
+            let face = cross(sub(p[1], p[0]), sub(p[2], p[0]));
+            crate::element::dot(cross(sub(q[1], q[0]), sub(q[2], q[0])), face) < 0.0
+        });
+        assert!(turned, "the synthetic surface no longer reproduces the fold");
+
+        for layers in [1, 2] {
+            let solid = extrude_shell(&s, &vec![2.0 * half; s.positions.len()], &ShellOptions { layers }).unwrap();
+            solid.mesh.check_watertight().unwrap();
+            assert!(solid.min_volume_ratio > 0.5, "{}", solid.min_volume_ratio);
+            assert_eq!(solid.relaxed_vertices, 0, "smoothing alone suffices here");
+            let q = solid.mesh.quality();
+            assert!(q.min_radius_ratio > 1e-3, "{q:?}");
+            // The cap's area times the wall, to the curvature's first order.
+            let area: f64 = s
+                .triangles
+                .iter()
+                .map(|t| {
+                    let p = t.map(|v| s.positions[v as usize]);
+                    0.5 * norm(cross(sub(p[1], p[0]), sub(p[2], p[0])))
+                })
+                .sum();
+            assert!((solid.mesh.volume() / (area * 2.0 * half) - 1.0).abs() < 0.01);
+        }
+    }
+
+    /// A triangle listed clockwise among counter-clockwise neighbours has its prism inside out whichever way its
+    /// corners are offset: refused, naming the triangle.
+    #[test]
+    fn an_inconsistently_oriented_triangle_is_named() {
+        let mut s = grid(4, 4, 8.0, 8.0);
+        s.triangles[13].swap(1, 2);
+        match extrude_shell(&s, &vec![1.0; s.positions.len()], &ShellOptions::default()) {
+            Err(ShellError::InvertedPrism { triangle, at, ratio }) => {
+                assert_eq!(triangle, 13);
+                assert!(ratio <= 0.0 && at[2].abs() < 1e-12, "{at:?} {ratio}");
+            }
+            other => panic!("{other:?}"),
+        }
     }
 
     #[test]

@@ -214,12 +214,11 @@ impl Design for ShellDesign {
         Ok(BuiltDesign { mesh: solid.mesh, vertex_of_node })
     }
 
-    /// The printed mesh is the thickened shell, not the analysed solid, so the check is the written shell's:
-    /// closed, manifold, outward, one body. The FEM's straight extrusion of some cut mid-surfaces has a boundary
-    /// that fails its own watertightness check (seen on the wall's through-edges and inner sheet near the map's
-    /// seam, where the shell's thickening, with its lean and curvature corrections, closes) — a defect of the
-    /// analysis mesh that is recorded in the README, not of the part.
-    fn check_final(&self, params: &DesignParams, _built: &BuiltDesign) -> Result<(), String> {
+    /// Both meshes must be sound: the analysed solid closed and consistently oriented (the FEM's own check, so
+    /// the stress the loop settled on is a closed part's), and the printed mesh, the thickened shell, closed,
+    /// manifold, outward and one body.
+    fn check_final(&self, params: &DesignParams, built: &BuiltDesign) -> Result<(), String> {
+        built.mesh.check_watertight().map_err(|e| format!("the analysed solid: {e}"))?;
         self.shell(params).map(|_| ()).map_err(|e| e.to_string())
     }
 }
