@@ -78,15 +78,21 @@ fn the_known_reproducers_extrude_watertight() {
 fn sweep_surfaces_and_tile_counts() {
     let edge: f64 = std::env::var("SWEEP_EDGE").map_or(4.0, |e| e.parse().unwrap());
     let specs = ["sphere:60", "sphere:100", "cylinder:60x40", "cylinder:80x120", "bowl:100", "vase:60x70"];
-    let mut lines = Vec::new();
+    let (mut passed, mut failed) = (Vec::new(), Vec::new());
     for spec in specs {
         for tiles in (8..=40).step_by(2) {
             for width in [0.4, 1.5] {
-                let line = check(spec, tiles, width, edge);
-                eprintln!("{line}");
-                lines.push(line);
+                // Every case runs, so the report lists all failures, not the first.
+                match std::panic::catch_unwind(|| check(spec, tiles, width, edge)) {
+                    Ok(line) => {
+                        eprintln!("{line}");
+                        passed.push(line);
+                    }
+                    Err(_) => failed.push(format!("{spec} tiles {tiles} w {width} edge {edge}")),
+                }
             }
         }
     }
-    eprintln!("{} cases, all watertight", lines.len());
+    eprintln!("{} cases passed, {} failed: {failed:?}", passed.len(), failed.len());
+    assert!(failed.is_empty(), "{failed:?}");
 }
