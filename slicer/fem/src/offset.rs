@@ -9,12 +9,18 @@
 //! not consistently oriented (the extrusion's failed watertightness check). The thickened STL has the same tiny
 //! fold, but a surface mesh's orientation check is combinatorial and does not see it.
 //!
-//! The cure is a direction field that is smooth at the scale of the offset: each vertex averages the face normals
-//! within [`NORMAL_SMOOTHING_THICKNESSES`] of its wall (area-weighted, with a smooth fall-off in distance, over
-//! the connected patch around it), so vertices that close together see almost the same faces with almost the same
-//! weights. A mesh coarser than that radius keeps its one-ring normals. What smoothing alone cannot guarantee (a
-//! sliver narrower than the remaining turn, a fold of the surface tighter than the wall) is relaxed locally, and a
-//! prism still inverted after that is an error naming the triangle and where it is.
+//! The cure is a direction field that is smooth at the scale of the offset where the one-ring field folds: around
+//! every prism that the one-ring normals turn over (below [`PRISM_MIN_VOLUME_RATIO`] of its straight volume),
+//! each vertex averages the face normals within [`NORMAL_SMOOTHING_THICKNESSES`] of its wall (area-weighted, with
+//! a smooth fall-off in distance, over the connected patch around it), so vertices that close together see almost
+//! the same faces with almost the same weights; the smoothed zone grows while its own seam is weak. Elsewhere the
+//! one-ring normals are kept, so a mesh that extruded soundly before gives the same nodes. What smoothing cannot
+//! cure (a sliver narrower than the remaining turn, a fold of the surface tighter than the wall) is relaxed
+//! locally, and a prism still inverted after that is an error naming the triangle and where it is.
+//!
+//! Smoothing everywhere would also do (a sweep of 204 cut shells passes either way), but it moves every node of
+//! every shell and with them the stress peaks the enhancement loop chases; relaxation alone, without smoothing,
+//! is not enough (it leaves inverted prisms on sphere:60 at 20–40 tiles).
 use crate::element::{add, cross, dot, norm, scale, signed_volume, sub};
 use crate::error::ShellError;
 use crate::tolerance::{NORMAL_SMOOTHING_THICKNESSES, PRISM_MIN_VOLUME_RATIO, PRISM_RELAX_ROUNDS};
@@ -74,6 +80,8 @@ impl Incidence {
 pub(crate) struct Directions {
     /// Unit offset direction per vertex (+z for a vertex no triangle uses).
     pub dirs: Vec<[f64; 3]>,
+    /// Vertices whose direction was smoothed at the wall's scale (their one-ring normals turned a prism over).
+    pub smoothed: usize,
     /// Vertices whose direction had to be relaxed after smoothing.
     pub relaxed: usize,
     /// Smallest ratio of a prism tetrahedron's volume to its volume in the straight prism.
@@ -98,7 +106,30 @@ pub(crate) fn directions(
             cross(sub(p[1], p[0]), sub(p[2], p[0]))
         })
         .collect();
-    let mut dirs = smoothed_normals(positions, triangles, &area, &incidence, thickness);
+    // One-ring normals first: where no prism turns over they are kept, so every mesh that extruded soundly
+    // before extrudes to the same nodes. Around weak prisms (and their rings, growing while the seam between
+    // smoothed and one-ring directions is weak itself) the directions are smoothed at the wall's scale.
+    let ring = vec![false; nv];
+    let mut dirs = vec![[0.0, 0.0, 1.0]; nv];
+    smooth_normals(&mut dirs, &ring, positions, triangles, &area, &incidence, thickness);
+    let mut smooth = vec![false; nv];
+    for _ in 0..PRISM_RELAX_ROUNDS {
+        let weak = weak_vertices(positions, triangles, &area, &dirs, thickness, layers);
+        let mut grew = false;
+        for &v in &weak {
+            for &f in incidence.of(v) {
+                for &u in &triangles[f as usize] {
+                    grew |= !smooth[u as usize];
+                    smooth[u as usize] = true;
+                }
+            }
+        }
+        if !grew {
+            break;
+        }
+        smooth_normals(&mut dirs, &smooth, positions, triangles, &area, &incidence, thickness);
+    }
+    let smoothed = smooth.iter().filter(|&&s| s).count();
     let mut relaxed = vec![false; nv];
     for _ in 0..PRISM_RELAX_ROUNDS {
         let weak = weak_vertices(positions, triangles, &area, &dirs, thickness, layers);
@@ -128,36 +159,40 @@ pub(crate) fn directions(
         let at = scale(add(add(p[0], p[1]), p[2]), 1.0 / 3.0);
         return Err(ShellError::InvertedPrism { triangle: worst, at, ratio: min_volume_ratio });
     }
-    Ok(Directions { dirs, relaxed: relaxed.iter().filter(|&&r| r).count(), min_volume_ratio })
+    Ok(Directions { dirs, smoothed, relaxed: relaxed.iter().filter(|&&r| r).count(), min_volume_ratio })
 }
 
-/// Per vertex: the area-weighted face normals of the connected patch within `NORMAL_SMOOTHING_THICKNESSES ×
-/// thickness`, each weighted by `(1 − (d/R)²)²` of its distance `d` from the vertex; the vertex's own ring always
-/// counts in full (distance 0).
-fn smoothed_normals(
+/// For each vertex: its one-ring's area-weighted normal, or where `smooth[v]`, the area-weighted face normals of
+/// the connected patch within `NORMAL_SMOOTHING_THICKNESSES × thickness`, each weighted by `(1 − (d/R)²)²` of its
+/// distance `d` from the vertex (the vertex's own ring counts in full, at distance 0). Vertices no triangle uses
+/// keep their direction.
+fn smooth_normals(
+    dirs: &mut [[f64; 3]],
+    smooth: &[bool],
     positions: &[[f64; 3]],
     triangles: &[[u32; 3]],
     area: &[[f64; 3]],
     incidence: &Incidence,
     thickness: &[f64],
-) -> Vec<[f64; 3]> {
+) {
     let nv = positions.len();
     let mut stamp = vec![u32::MAX; triangles.len()];
     let mut queue: Vec<u32> = Vec::new();
-    let mut dirs = vec![[0.0, 0.0, 1.0]; nv];
     for v in 0..nv as u32 {
         let own = incidence.of(v);
         if own.is_empty() {
             continue;
         }
         let x = positions[v as usize];
-        let radius = NORMAL_SMOOTHING_THICKNESSES * thickness[v as usize];
+        let radius = if smooth[v as usize] { NORMAL_SMOOTHING_THICKNESSES * thickness[v as usize] } else { 0.0 };
         let mut sum = [0.0; 3];
         queue.clear();
         for &f in own {
             stamp[f as usize] = v;
             sum = add(sum, area[f as usize]);
-            queue.push(f);
+            if radius > 0.0 {
+                queue.push(f);
+            }
         }
         while let Some(f) = queue.pop() {
             for &u in &triangles[f as usize] {
@@ -185,7 +220,6 @@ fn smoothed_normals(
             scale(area[own[0] as usize], 1.0 / norm(area[own[0] as usize]))
         };
     }
-    dirs
 }
 
 /// Volume of each prism tetrahedron relative to the straight prism's, calling `visit(triangle, ratio)`.

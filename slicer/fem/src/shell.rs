@@ -47,6 +47,9 @@ pub struct ShellSolid {
     pub mesh: TetMesh,
     /// `vertex_of_node[n]` is the mid-surface vertex node `n` lies above or below.
     pub vertex_of_node: Vec<u32>,
+    /// Vertices whose offset direction was smoothed at the wall's scale because their one-ring normals turned a
+    /// prism over (see [`crate::offset`]).
+    pub smoothed_vertices: usize,
     /// Vertices whose offset direction had to be relaxed beyond the smoothed normal so no prism inverts.
     pub relaxed_vertices: usize,
     /// Smallest volume of a tetrahedron relative to the same tetrahedron in the straight prism over its triangle
@@ -122,6 +125,7 @@ pub fn extrude_shell(
     Ok(ShellSolid {
         mesh,
         vertex_of_node,
+        smoothed_vertices: offsets.smoothed,
         relaxed_vertices: offsets.relaxed,
         min_volume_ratio: offsets.min_volume_ratio,
     })
@@ -157,6 +161,7 @@ mod tests {
             let solid = extrude_shell(&s, &vec![1.2; s.positions.len()], &ShellOptions { layers }).unwrap();
             assert!((solid.mesh.volume() - 10.0 * 6.0 * 1.2).abs() < 1e-9);
             solid.mesh.check_watertight().unwrap();
+            assert_eq!(solid.smoothed_vertices + solid.relaxed_vertices, 0, "a flat plate needs no smoothing");
             let (lo, hi) = solid.mesh.bbox();
             assert!((lo[2] + 0.6).abs() < 1e-12 && (hi[2] - 0.6).abs() < 1e-12);
             assert_eq!(solid.mesh.tets.len(), 5 * 3 * 2 * 3 * layers);
@@ -258,6 +263,7 @@ mod tests {
             let solid = extrude_shell(&s, &vec![2.0 * half; s.positions.len()], &ShellOptions { layers }).unwrap();
             solid.mesh.check_watertight().unwrap();
             assert!(solid.min_volume_ratio > 0.5, "{}", solid.min_volume_ratio);
+            assert!(solid.smoothed_vertices > 0, "the one-ring directions fold here");
             assert_eq!(solid.relaxed_vertices, 0, "smoothing alone suffices here");
             let q = solid.mesh.quality();
             assert!(q.min_radius_ratio > 1e-3, "{q:?}");

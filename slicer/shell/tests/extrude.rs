@@ -40,11 +40,12 @@ fn check(spec: &str, tiles: usize, width: f64, edge: f64) -> String {
     let shell_volume = shell.report.volume_cm3 * 1000.0;
     assert!((mesh.volume() / shell_volume - 1.0).abs() < 0.05, "{} vs {shell_volume} mm³", mesh.volume());
     format!(
-        "{spec} tiles {tiles} (cut {}) w {width} edge {edge}: {} tets, watertight, min volume ratio {:.3}, relaxed {}, \
+        "{spec} tiles {tiles} (cut {}) w {width} edge {edge}: {} tets, watertight, min volume ratio {:.3}, smoothed {}, relaxed {}, \
          radius ratio min {:.4} mean {:.3}, dihedral {:.1}..{:.1}°, slivers {}",
         shell.report.tiles_cut,
         q.tets,
         solid.min_volume_ratio,
+        solid.smoothed_vertices,
         solid.relaxed_vertices,
         q.min_radius_ratio,
         q.mean_radius_ratio,
