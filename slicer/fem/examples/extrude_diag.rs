@@ -61,7 +61,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 println!("extruded: {} tets, watertight: {:?}", m.tets.len(), m.check_watertight());
                 let q = m.quality();
                 println!("quality {q:?}");
-                println!("relaxed {} vertices, min volume ratio {:.3}", solid.relaxed_vertices, solid.min_volume_ratio);
+                println!(
+                    "smoothed {} vertices, relaxed {}, min volume ratio {:.3}",
+                    solid.smoothed_vertices, solid.relaxed_vertices, solid.min_volume_ratio
+                );
                 // Every bad boundary edge.
                 let mut edges: HashMap<(u32, u32), (i32, usize)> = HashMap::new();
                 for f in m.boundary_faces() {
