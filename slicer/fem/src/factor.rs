@@ -72,8 +72,8 @@ pub struct SolverOptions {
     pub split_min_dofs: usize,
     /// The two-domain solve is taken only when the larger half's factorisation needs this many times fewer
     /// multiply-adds than the whole matrix's (AMD's estimate). Default 1.25: on 2 cores 58 G against 95 G on the
-    /// bench's 50k shell took 2.6–3.0 s against 5.0 s, while 141 G against 137 G on the two-layer shell and 219 G
-    /// against 264 G on the solid box were slower than the whole.
+    /// bench's 50k shell took 2.2–2.5 s against 3.5 s (idle machine), while 141 G against 137 G on the two-layer
+    /// shell and 219 G against 264 G on the solid box were slower than the whole.
     pub split_min_advantage: f64,
 }
 

@@ -2,7 +2,7 @@
 //! halves are factorised at the same time, one per core.
 //!
 //! Why: faer's supernodal Cholesky is left-looking, one supernode after the other, so on the shells we mesh it
-//! keeps one core busy (the bench's 50k-tetrahedron shell: 5.0 s wall, 5.5 s CPU). With `C` ordered last, K is
+//! keeps one core busy (the bench's 50k-tetrahedron shell: wall time equal to CPU time). With `C` ordered last, K is
 //!
 //! ```text
 //!     ⎡ A    0    Aᶜ ⎤            L_A = chol ⎡ A    Aᶜ ⎤        S = C − Aᶜᵀ A⁻¹ Aᶜ − Bᶜᵀ B⁻¹ Bᶜ
