@@ -447,6 +447,16 @@ fn assembly_does_not_depend_on_the_thread_count() {
     }
 }
 
+/// The largest difference of any displacement component between two analyses of one mesh (mm).
+fn largest_difference(a: &dualtile_fem::Analysis, b: &dualtile_fem::Analysis) -> f64 {
+    a.solution
+        .displacement
+        .iter()
+        .zip(&b.solution.displacement)
+        .map(|(u, v)| (0..3).map(|c| (u[c] - v[c]).abs()).fold(0.0, f64::max))
+        .fold(0.0, f64::max)
+}
+
 /// The mixed-precision solve (single-precision Cholesky preconditioning double-precision CG) gives the direct
 /// solve's answer on a thin, bending-dominated shell, for either ordering; with CG denied any step it falls back to
 /// the direct solve instead of returning an unconverged field.
@@ -480,13 +490,7 @@ fn mixed_precision_and_node_ordering_agree_with_the_direct_solve() {
         (Ordering::ScalarAmd, Precision::Mixed),
     ] {
         let a = run(ordering, precision, 60);
-        let worst = a
-            .solution
-            .displacement
-            .iter()
-            .zip(&direct.solution.displacement)
-            .map(|(u, v)| (0..3).map(|c| (u[c] - v[c]).abs()).fold(0.0, f64::max))
-            .fold(0.0, f64::max);
+        let worst = largest_difference(&a, &direct);
         let residual = a.report.stats.relative_residual;
         eprintln!("{ordering:?}/{precision:?}: max |Δu| {worst:e} mm of {scale} mm, residual {residual:e}");
         assert!(worst < 1e-6 * scale, "{ordering:?}/{precision:?}: displacements differ by {worst} mm");
@@ -509,13 +513,7 @@ fn mixed_precision_and_node_ordering_agree_with_the_direct_solve() {
         stats.dofs
     );
     assert!((1..=30).contains(&stats.iterations), "two domains: {} CG steps", stats.iterations);
-    let worst = split
-        .solution
-        .displacement
-        .iter()
-        .zip(&direct.solution.displacement)
-        .map(|(u, v)| (0..3).map(|c| (u[c] - v[c]).abs()).fold(0.0, f64::max))
-        .fold(0.0, f64::max);
+    let worst = largest_difference(&split, &direct);
     eprintln!(
         "two domains: separator {} unknowns, {} CG steps, max |Δu| {worst:e}",
         stats.separator_dofs, stats.iterations

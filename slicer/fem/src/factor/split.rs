@@ -258,27 +258,52 @@ fn submatrix(k: &Lower<'_>, scale: &[f64], sorted: &[u32], n: usize) -> (Symboli
     (SymbolicSparseColMat::new_checked(m, m, col_ptr, None, row_idx), values)
 }
 
+/// One supernode of a half's factor: its first and past-the-last column, the rows below its diagonal block, and
+/// its values (column-major, `ncols + below.len()` rows).
+struct Supernode<'a> {
+    start: usize,
+    end: usize,
+    below: &'a [u32],
+    block: &'a [f32],
+}
+
+impl Supernode<'_> {
+    fn ncols(&self) -> usize {
+        self.end - self.start
+    }
+
+    /// Column `j` (from the supernode's first) over all its rows.
+    fn column(&self, j: usize) -> &[f32] {
+        let nrows = self.ncols() + self.below.len();
+        &self.block[j * nrows..(j + 1) * nrows]
+    }
+}
+
+/// The supernodes of a half's factor, in elimination order (empty if the factor is not supernodal).
+fn supernodes(half: &Half) -> Vec<Supernode<'_>> {
+    let SymbolicCholeskyRaw::Supernodal(s) = half.symbolic.raw() else { return Vec::new() };
+    let (begin, end) = (s.supernode_begin(), s.supernode_end());
+    let (rows_ptr, vals_ptr, rows) = (s.col_ptr_for_row_idx(), s.col_ptr_for_val(), s.row_idx());
+    (0..s.n_supernodes())
+        .map(|sn| Supernode {
+            start: begin[sn] as usize,
+            end: end[sn] as usize,
+            below: &rows[rows_ptr[sn] as usize..rows_ptr[sn + 1] as usize],
+            block: &half.values[vals_ptr[sn] as usize..vals_ptr[sn + 1] as usize],
+        })
+        .collect()
+}
+
 /// The factor's last `m` columns (the separator's rows and columns) as a dense lower-triangular matrix.
 fn separator_block(half: &Half, m: usize) -> Mat<f64> {
     let mut out = Mat::<f64>::zeros(m, m);
-    let SymbolicCholeskyRaw::Supernodal(s) = half.symbolic.raw() else { return out };
     let first = half.interior;
-    let (begin, end) = (s.supernode_begin(), s.supernode_end());
-    let (rows_ptr, vals_ptr, rows) = (s.col_ptr_for_row_idx(), s.col_ptr_for_val(), s.row_idx());
-    for sn in 0..s.n_supernodes() {
-        let (s_start, s_end) = (begin[sn] as usize, end[sn] as usize);
-        if s_end <= first {
-            continue;
-        }
-        let pattern = &rows[rows_ptr[sn] as usize..rows_ptr[sn + 1] as usize];
-        let ncols = s_end - s_start;
-        let nrows = ncols + pattern.len();
-        let block = &half.values[vals_ptr[sn] as usize..vals_ptr[sn + 1] as usize];
-        for col in s_start.max(first)..s_end {
-            let j = col - s_start;
-            let column = &block[j * nrows..(j + 1) * nrows];
-            for (r, &v) in column.iter().enumerate().skip(j) {
-                let row = if r < ncols { s_start + r } else { pattern[r - ncols] as usize };
+    for sn in supernodes(half).iter().filter(|sn| sn.end > first) {
+        let ncols = sn.ncols();
+        for col in sn.start.max(first)..sn.end {
+            let j = col - sn.start;
+            for (r, &v) in sn.column(j).iter().enumerate().skip(j) {
+                let row = if r < ncols { sn.start + r } else { sn.below[r - ncols] as usize };
                 out[(row - first, col - first)] = f64::from(v);
             }
         }
@@ -289,34 +314,23 @@ fn separator_block(half: &Half, m: usize) -> Mat<f64> {
 /// Forward substitution with the factor's interior columns only: afterwards `w`'s interior holds `L_A⁻¹ w_A` and
 /// its separator part has had `L_CA (L_A⁻¹ w_A)` subtracted.
 fn partial_forward(half: &Half, w: &mut [f32]) {
-    let SymbolicCholeskyRaw::Supernodal(s) = half.symbolic.raw() else { return };
-    let (begin, end) = (s.supernode_begin(), s.supernode_end());
-    let (rows_ptr, vals_ptr, rows) = (s.col_ptr_for_row_idx(), s.col_ptr_for_val(), s.row_idx());
     let mut below = Vec::new();
-    for sn in 0..s.n_supernodes() {
-        let (s_start, s_end) = (begin[sn] as usize, end[sn] as usize);
-        if s_start >= half.interior {
-            break;
-        }
-        let used = s_end.min(half.interior) - s_start;
-        let pattern = &rows[rows_ptr[sn] as usize..rows_ptr[sn + 1] as usize];
-        let ncols = s_end - s_start;
-        let nrows = ncols + pattern.len();
-        let block = &half.values[vals_ptr[sn] as usize..vals_ptr[sn + 1] as usize];
+    for sn in supernodes(half).iter().take_while(|sn| sn.start < half.interior) {
+        let (start, end, ncols) = (sn.start, sn.end, sn.ncols());
         below.clear();
-        below.resize(pattern.len(), 0.0f32);
-        for j in 0..used {
-            let column = &block[j * nrows..(j + 1) * nrows];
-            let xj = w[s_start + j] / column[j];
-            w[s_start + j] = xj;
-            for (wi, &l) in w[s_start + j + 1..s_end].iter_mut().zip(&column[j + 1..ncols]) {
+        below.resize(sn.below.len(), 0.0f32);
+        for j in 0..end.min(half.interior) - start {
+            let column = sn.column(j);
+            let xj = w[start + j] / column[j];
+            w[start + j] = xj;
+            for (wi, &l) in w[start + j + 1..end].iter_mut().zip(&column[j + 1..ncols]) {
                 *wi -= l * xj;
             }
             for (bi, &l) in below.iter_mut().zip(&column[ncols..]) {
                 *bi += l * xj;
             }
         }
-        for (&row, &b) in pattern.iter().zip(&below) {
+        for (&row, &b) in sn.below.iter().zip(&below) {
             w[row as usize] -= b;
         }
     }
@@ -324,27 +338,16 @@ fn partial_forward(half: &Half, w: &mut [f32]) {
 
 /// Back substitution with the factor's interior columns only, the separator part of `w` already solved.
 fn partial_backward(half: &Half, w: &mut [f32]) {
-    let SymbolicCholeskyRaw::Supernodal(s) = half.symbolic.raw() else { return };
-    let (begin, end) = (s.supernode_begin(), s.supernode_end());
-    let (rows_ptr, vals_ptr, rows) = (s.col_ptr_for_row_idx(), s.col_ptr_for_val(), s.row_idx());
     let mut gathered = Vec::new();
-    for sn in (0..s.n_supernodes()).rev() {
-        let (s_start, s_end) = (begin[sn] as usize, end[sn] as usize);
-        if s_start >= half.interior {
-            continue;
-        }
-        let used = s_end.min(half.interior) - s_start;
-        let pattern = &rows[rows_ptr[sn] as usize..rows_ptr[sn + 1] as usize];
-        let ncols = s_end - s_start;
-        let nrows = ncols + pattern.len();
-        let block = &half.values[vals_ptr[sn] as usize..vals_ptr[sn + 1] as usize];
+    for sn in supernodes(half).iter().rev().filter(|sn| sn.start < half.interior) {
+        let (start, end, ncols) = (sn.start, sn.end, sn.ncols());
         gathered.clear();
-        gathered.extend(pattern.iter().map(|&row| w[row as usize]));
-        for j in (0..used).rev() {
-            let column = &block[j * nrows..(j + 1) * nrows];
-            let top = dot(&column[j + 1..ncols], &w[s_start + j + 1..s_end]);
+        gathered.extend(sn.below.iter().map(|&row| w[row as usize]));
+        for j in (0..end.min(half.interior) - start).rev() {
+            let column = sn.column(j);
+            let top = dot(&column[j + 1..ncols], &w[start + j + 1..end]);
             let bottom = dot(&column[ncols..], &gathered);
-            w[s_start + j] = (w[s_start + j] - top - bottom) / column[j];
+            w[start + j] = (w[start + j] - top - bottom) / column[j];
         }
     }
 }
