@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 
 use common::{Daemon, commands, gcode, sim, state};
 use dualtile_api::pipeline::{DesignOutput, PRINT_GCODE, Pipeline, RunContext};
-use dualtile_pipeline::{Progress, Stage, TargetKind};
+use dualtile_pipeline::{Progress, Stage};
 use dualtile_queue::DesignSpec;
 use tokio_stream::StreamExt as _;
 
@@ -85,25 +85,15 @@ async fn a_design_job_is_computed_then_printed() {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn a_target_whose_stages_are_missing_is_refused_at_submission_and_nothing_is_stored() {
+async fn an_option_section_no_stage_reads_is_refused_at_submission_and_nothing_is_stored() {
     let daemon = Daemon::start(vec![sim("sim", 0)]).await;
-    for kind in [TargetKind::Panel, TargetKind::Laser, TargetKind::Shell] {
-        if dualtile_pipeline::targets::available(kind).is_ok() {
-            continue;
-        }
-        let target = match kind {
-            TargetKind::Shell => r#"{"kind": "shell", "primitive": {"shape": "sphere", "size_mm": [50, 50, 50]}}"#,
-            _ => &format!(r#"{{"kind": "{kind}"}}"#),
-        };
-        let (profile, material) =
-            if kind == TargetKind::Laser { ("generic-co2-40w", "plywood-3mm") } else { ("prusa-mk3s", "pla") };
+    for section in ["fem", "gcode", "laser", "magic"] {
         let body = format!(
-            r#"{{"kind": "design", "name": "x", "shapes": ["camel", "dog"], "target": {target}, "profile": "{profile}", "material": "{material}"}}"#
+            r#"{{"kind": "design", "name": "x", "shapes": ["camel", "dog"], "target": {{"kind": "tiling"}}, "profile": "prusa-mk3s", "material": "pla", "options": {{"{section}": {{"x": 1}}}}}}"#
         );
         let (status, error) = daemon.submit_json(body).await;
-        assert_eq!(status, 422, "{kind}");
-        assert_eq!(error["field"], "target.kind", "{error}");
-        assert!(error["error"].as_str().unwrap().contains(&format!("`{kind}` target")), "{error}");
+        assert_eq!(status, 422, "{section}");
+        assert_eq!(error["field"], format!("options.{section}"), "{error}");
     }
     let (_, jobs) = daemon.get("/api/jobs", None).await;
     assert_eq!(jobs["jobs"], serde_json::json!([]));

@@ -112,11 +112,9 @@ pub struct Resolved<'a> {
 }
 
 /// Check a spec completely, as at submission: fields and stage options,
-/// whether this build has the target's stages, and the profile and
-/// material against `profiles`.
+/// and the profile and material against `profiles`.
 pub fn validate(spec: &DesignSpec, profiles: &ProfileSet) -> Result<(), SpecErrors> {
     JobSpec::Design(spec.clone()).validate()?;
-    targets::available(spec.target.kind).map_err(|message| one("target.kind", message))?;
     spec.check_profiles(profiles)
 }
 

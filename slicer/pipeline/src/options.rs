@@ -127,9 +127,6 @@ pub struct StageOptions {
     pub pattern: PatternSection,
     pub panel: PanelSection,
     pub shell: ShellSection,
-    /// Sections of stages not in this build yet (`pattern`, `panel`, …),
-    /// kept as given for the stage that will read them.
-    pub other: serde_json::Map<String, serde_json::Value>,
 }
 
 impl StageOptions {
@@ -167,12 +164,6 @@ impl StageOptions {
             pattern,
             panel,
             shell,
-            other: spec
-                .options
-                .iter()
-                .filter(|(k, _)| !["tiling", "slice", "sla", "pattern", "panel", "shell"].contains(&k.as_str()))
-                .map(|(k, v)| (k.clone(), v.clone()))
-                .collect(),
         };
         if let Some(rule) = tiling.rule {
             options.tiling.rules = match rule {

@@ -18,8 +18,18 @@ pub const MAX_COPIES: u32 = 100;
 /// Longest job name we accept; names are shown in lists and logs.
 pub const MAX_NAME_CHARS: usize = 120;
 
-/// Pipeline stages a design job may carry options for.
-pub const STAGES: [&str; 9] = ["tiling", "pattern", "panel", "shell", "fem", "slice", "gcode", "sla", "laser"];
+/// The `[options.<stage>]` sections a design job may carry: exactly the
+/// stages that read options. A section no stage reads is refused, never
+/// accepted and ignored.
+pub const STAGES: [&str; 6] = ["tiling", "pattern", "panel", "shell", "slice", "sla"];
+
+/// Sections people reach for that no stage reads, with where the setting
+/// really lives.
+const NOT_STAGES: [(&str, &str); 3] = [
+    ("fem", "the strength check is configured in the top-level [fem] table, not [options.fem]"),
+    ("gcode", "G-code settings come from the printer and material profiles; there are no per-job G-code options"),
+    ("laser", "the laser sheet takes its size from target.size_mm and its cuts from the cutter and material profiles"),
+];
 
 /// One problem with one field (`field` is a dotted path such as
 /// `target.primitive.size_mm`, or empty for the document as a whole).
@@ -424,7 +434,10 @@ impl DesignSpec {
             errors.push(FieldError::new("print", "a laser job produces cut files to download; it cannot be printed"));
         }
         for (stage, value) in &self.options {
-            if !STAGES.contains(&stage.as_str()) {
+            if let Some((_, why)) = NOT_STAGES.iter().find(|(name, _)| *name == stage) {
+                errors
+                    .push(FieldError::new(format!("options.{stage}"), format!("no stage reads these options: {why}")));
+            } else if !STAGES.contains(&stage.as_str()) {
                 errors.push(FieldError::new(
                     format!("options.{stage}"),
                     format!("unknown stage; expected one of {}", STAGES.join(", ")),

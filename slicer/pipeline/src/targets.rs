@@ -8,15 +8,6 @@ use crate::report::Report;
 use crate::spec::{DesignSpec, TargetKind};
 use crate::{Inputs, PipelineError, Resolved, stages};
 
-/// Whether this build can make `kind`; the error names what is missing.
-/// Every target has its stages in this build; the check stays the one place
-/// a target whose stage crate is left out would be refused, at validation.
-pub fn available(kind: TargetKind) -> Result<(), String> {
-    match kind {
-        TargetKind::Tiling | TargetKind::Panel | TargetKind::Laser | TargetKind::Shell => Ok(()),
-    }
-}
-
 /// The stages a job passes through, for progress: known before it starts.
 pub fn plan(spec: &DesignSpec, printer: &Printer) -> Vec<Stage> {
     let make = match printer {

@@ -3,9 +3,7 @@
 use std::sync::Mutex;
 
 use dualtile_mesh::{Vec3, shapes};
-use dualtile_pipeline::{
-    Cancel, Control, DesignSpec, Inputs, JobSpec, PipelineError, Progress, Stage, TargetKind, targets,
-};
+use dualtile_pipeline::{Cancel, Control, DesignSpec, Inputs, JobSpec, PipelineError, Progress, Stage};
 use dualtile_profiles::ProfileSet;
 
 fn design(text: &str) -> DesignSpec {
@@ -146,31 +144,26 @@ fn bad_specs_are_refused_field_by_field_before_anything_runs() {
 }
 
 #[test]
-fn a_target_without_its_stages_fails_validation_naming_the_target() {
-    let profiles = ProfileSet::builtin().unwrap();
-    for kind in [TargetKind::Panel, TargetKind::Laser, TargetKind::Shell] {
-        let Err(message) = targets::available(kind) else { continue };
-        assert!(message.contains(&format!("`{kind}` target")), "{message}");
-        let (profile, material) =
-            if kind == TargetKind::Laser { ("generic-co2-40w", "plywood-3mm") } else { ("prusa-mk3s", "pla") };
-        let target = if kind == TargetKind::Shell {
-            "kind = \"shell\"\nprimitive = { shape = \"sphere\", size_mm = [40.0, 40.0, 40.0] }".to_owned()
-        } else {
-            format!("kind = \"{kind}\"")
-        };
-        let text = format!(
-            "kind = \"design\"\nname = \"x\"\nshapes = [\"camel\", \"dog\"]\nprofile = \"{profile}\"\nmaterial = \"{material}\"\n[target]\n{target}\n"
-        );
-        let spec = design(&text);
-        let errors = dualtile_pipeline::validate(&spec, &profiles).unwrap_err();
-        assert_eq!(fields(&errors), ["target.kind"], "{errors}");
-        let out = tempfile::tempdir().unwrap();
-        let inputs = Inputs { files: out.path(), profiles: &profiles };
-        let err =
-            dualtile_pipeline::run(&spec, &inputs, out.path(), Control::new(&|_| {}, &Cancel::never())).unwrap_err();
-        assert!(matches!(err, PipelineError::Spec(_)), "{err}");
-        assert_eq!(std::fs::read_dir(out.path()).unwrap().count(), 0, "nothing written for {kind}");
+fn option_sections_no_stage_reads_are_refused_by_name_and_nothing_runs() {
+    // `[options.fem]`, `[options.gcode]` and `[options.laser]` were once
+    // accepted and silently ignored; a misspelt stage is refused as well.
+    for (section, hint) in
+        [("fem", "[fem]"), ("gcode", "profiles"), ("laser", "target.size_mm"), ("tilling", "expected one of")]
+    {
+        let text = format!("{TILING}[options.{section}]\nsomething = 1\n");
+        let errors = JobSpec::parse(&text).unwrap_err();
+        assert_eq!(fields(&errors), [format!("options.{section}").as_str()], "{errors}");
+        assert!(errors.to_string().contains(hint), "{section}: {errors}");
     }
+    // The same refusal when a spec built in code reaches `run` directly.
+    let profiles = ProfileSet::builtin().unwrap();
+    let mut spec = design(TILING);
+    spec.options.insert("gcode".to_owned(), serde_json::json!({"retract_mm": 1}));
+    let out = tempfile::tempdir().unwrap();
+    let inputs = Inputs { files: out.path(), profiles: &profiles };
+    let err = dualtile_pipeline::run(&spec, &inputs, out.path(), Control::new(&|_| {}, &Cancel::never())).unwrap_err();
+    assert!(matches!(&err, PipelineError::Spec(e) if fields(e) == ["options.gcode"]), "{err}");
+    assert_eq!(std::fs::read_dir(out.path()).unwrap().count(), 0, "nothing written");
 }
 
 /// A small plate: the machine stages of every mesh target.
