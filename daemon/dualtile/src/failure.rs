@@ -1,5 +1,6 @@
-//! How a command fails: a user's mistake (exit 2, `error: …`) or an internal
-//! fault (exit 1), so scripts and the daemon can tell the two apart.
+//! How a command fails: a user's mistake (exit 2, `error: …`), an internal
+//! fault (exit 1) or a part that fails its strength check (exit 3), so
+//! scripts and the daemon can tell them apart.
 use std::fmt::Display;
 use std::process::ExitCode;
 
@@ -12,6 +13,10 @@ pub enum Failure {
     /// Stopped by Ctrl-C (SIGINT) after cleaning up: exit 130, as a shell
     /// reports a command killed by SIGINT.
     Interrupted(String),
+    /// The command did its work, wrote its files and printed its figures,
+    /// but the part is weaker than required: exit 3, so a script never
+    /// takes a part that FAILS for one that passes.
+    StrengthFails(String),
 }
 
 impl Failure {
@@ -34,6 +39,10 @@ impl Failure {
             Self::Interrupted(message) => {
                 eprintln!("interrupted: {message}");
                 ExitCode::from(130)
+            }
+            Self::StrengthFails(message) => {
+                eprintln!("FAILS: {message}");
+                ExitCode::from(3)
             }
         }
     }

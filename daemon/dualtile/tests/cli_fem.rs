@@ -69,6 +69,22 @@ fn fem_optimize_records_the_loop_and_why_connectors_stayed() {
 }
 
 #[test]
+fn a_part_that_fails_the_check_exits_3_after_writing_its_report() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (shell, out) = (tmp.path().join("shell"), tmp.path().join("fem"));
+    shell_dir(&shell);
+    // 200 N on the 1.2 mm arch is above PLA's yield (the optimize test above starts there).
+    let o = fem(&shell, &out, &["--fix", "z<=0.7", "--load", "force=0,0,-200@z>=27"]);
+    assert_eq!(o.status.code(), Some(3), "{}", String::from_utf8_lossy(&o.stderr));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stderr.starts_with("FAILS: ") && stderr.contains("below the required 1.00"), "{stderr}");
+    assert!(stdout(&o).contains("FAILS"));
+    let json = read_json(&out.join("fem.json"));
+    assert!(!json["passes"].as_bool().unwrap());
+    assert!(json["max_von_mises_mpa"].as_f64().unwrap() > 20.0);
+}
+
+#[test]
 fn fem_user_mistakes_exit_2_with_a_reason() {
     let tmp = tempfile::tempdir().unwrap();
     let shell = tmp.path().join("shell");

@@ -103,5 +103,17 @@ pub fn run(args: &FemArgs) -> Result<(), Failure> {
     for f in files {
         println!("{}", f.display());
     }
-    Ok(())
+    strength_verdict(r)
+}
+
+/// Exit 3 with `FAILS: …` when the (final) part is weaker than required;
+/// the figures and files above are printed and written either way.
+pub fn strength_verdict(r: &dualtile_fem::StressReport) -> Result<(), Failure> {
+    if r.passes {
+        return Ok(());
+    }
+    Err(Failure::StrengthFails(format!(
+        "max von Mises {:.2} MPa gives a safety factor of {:.2}, below the required {:.2}",
+        r.max_von_mises_mpa, r.safety_factor, r.required_safety_factor
+    )))
 }

@@ -9,6 +9,7 @@ use dualtile_fem::{Elastic, LoadCase};
 use dualtile_shell::{MappedSurface, ModelSurface, ShellOptions, optimize_model_shell, optimize_shell};
 use dualtile_tiling::Tiling;
 
+use crate::commands::fem::strength_verdict;
 use crate::failure::Failure;
 
 #[derive(Debug, Args)]
@@ -89,5 +90,5 @@ pub fn run(
     for f in files {
         println!("{}", f.display());
     }
-    Ok(())
+    strength_verdict(r)
 }
