@@ -15,6 +15,7 @@ pub mod periodic;
 mod polygon;
 pub mod raster;
 mod region;
+mod segment;
 pub mod simplify;
 pub mod svg;
 pub mod tolerance;
@@ -26,6 +27,7 @@ pub use glam::{DAffine2, DVec2};
 pub use periodic::{PeriodicPattern, lattice_translations};
 pub use polygon::{Polygon, PolygonError};
 pub use region::{Join, PolygonWithHoles, Region};
+pub use segment::{point_segment_distance, segment_distance, segments_cross};
 
 /// A point in millimetres.
 pub type Point = DVec2;

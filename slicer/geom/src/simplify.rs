@@ -1,5 +1,5 @@
 //! Fewer points for the same line: Douglas–Peucker within a stated deviation.
-use crate::Point;
+use crate::{Point, point_segment_distance};
 
 /// The polyline with every point dropped whose removal moves the line by at
 /// most `tolerance_mm`. The ends are kept; a closed path (first point equal
@@ -29,7 +29,7 @@ pub fn simplify_polyline(points: &[Point], tolerance_mm: f64) -> Vec<Point> {
         let (pa, pb) = (points[a], points[b]);
         let (mut worst, mut worst_d) = (a, -1.0);
         for (i, p) in points.iter().enumerate().take(b).skip(a + 1) {
-            let d = distance_to_segment(*p, pa, pb);
+            let d = point_segment_distance(*p, pa, pb);
             if d > worst_d {
                 (worst, worst_d) = (i, d);
             }
@@ -41,16 +41,6 @@ pub fn simplify_polyline(points: &[Point], tolerance_mm: f64) -> Vec<Point> {
         }
     }
     points.iter().zip(keep).filter_map(|(p, k)| k.then_some(*p)).collect()
-}
-
-fn distance_to_segment(p: Point, a: Point, b: Point) -> f64 {
-    let d = b - a;
-    let len2 = d.length_squared();
-    if len2 <= 0.0 {
-        return p.distance(a);
-    }
-    let t = ((p - a).dot(d) / len2).clamp(0.0, 1.0);
-    p.distance(a + d * t)
 }
 
 #[cfg(test)]
@@ -70,7 +60,7 @@ mod tests {
         assert!(simple.len() < 80, "{}", simple.len());
         assert_eq!((simple[0], *simple.last().unwrap()), (arc[0], arc[1000]));
         for p in &arc {
-            let d = simple.windows(2).map(|w| distance_to_segment(*p, w[0], w[1])).fold(f64::MAX, f64::min);
+            let d = simple.windows(2).map(|w| point_segment_distance(*p, w[0], w[1])).fold(f64::MAX, f64::min);
             assert!(d <= 0.01 + 1e-12);
         }
     }

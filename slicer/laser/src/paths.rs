@@ -1,6 +1,6 @@
 //! Cut paths: kerf-compensated, in an order that cuts inner before outer with
 //! short travel, and the bridge widths measured on them.
-use dualtile_geom::{Join, Point, Polygon, Region};
+use dualtile_geom::{Join, Point, Polygon, Region, point_segment_distance};
 use serde::Serialize;
 
 use crate::design::{BRIDGE_ARC_ERROR_MM, Bridge};
@@ -193,13 +193,6 @@ pub fn travel_length(paths: &[CutPath]) -> f64 {
     total + at.distance(Point::ZERO)
 }
 
-/// Distance from `p` to a segment.
-fn segment_distance(p: Point, a: Point, b: Point) -> f64 {
-    let ab = b - a;
-    let t = if ab.length_squared() > 0.0 { ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
-    p.distance(a + ab * t)
-}
-
 /// Each bridge's width through its vertex: twice the clearance from the vertex
 /// to the nearest kerf edge (beam centre distance minus half a kerf).
 pub fn measure_bridges(bridges: &[Bridge], paths: &[CutPath], kerf: f64) -> Vec<Bridge> {
@@ -215,7 +208,8 @@ pub fn measure_bridges(bridges: &[Bridge], paths: &[CutPath], kerf: f64) -> Vec<
         .iter()
         .map(|b| {
             let at = Point::new(b.at[0], b.at[1]);
-            let clearance = segments.iter().map(|&(s, e)| segment_distance(at, s, e)).fold(f64::INFINITY, f64::min);
+            let clearance =
+                segments.iter().map(|&(s, e)| point_segment_distance(at, s, e)).fold(f64::INFINITY, f64::min);
             Bridge { width_mm: 2.0 * (clearance - kerf / 2.0), ..*b }
         })
         .collect()

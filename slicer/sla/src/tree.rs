@@ -7,7 +7,7 @@
 //! is routed straight down and checked against every part layer it passes:
 //! where it would touch the part it lands on it instead, and a point whose
 //! pillar can neither reach the pad nor land is dropped (and counted).
-use dualtile_geom::{BoundingBox, Join, Point, Polygon, Region};
+use dualtile_geom::{BoundingBox, Join, Point, Polygon, Region, point_segment_distance};
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -272,7 +272,7 @@ impl EdgeBands {
         let near = self.bands[lo..=hi].iter().flatten().any(|&(a, b)| {
             (a.x.min(b.x) - limit <= p.x && p.x <= a.x.max(b.x) + limit)
                 && (a.y.min(b.y) - limit <= p.y && p.y <= a.y.max(b.y) + limit)
-                && segment_distance(p, a, b) < limit
+                && point_segment_distance(p, a, b) < limit
         });
         near || self.contains(p)
     }
@@ -283,7 +283,7 @@ impl EdgeBands {
             return false;
         }
         let (lo, hi) = (self.band_of(p.y - limit), self.band_of(p.y + limit));
-        self.bands[lo..=hi].iter().flatten().any(|&(a, b)| segment_distance(p, a, b) < limit)
+        self.bands[lo..=hi].iter().flatten().any(|&(a, b)| point_segment_distance(p, a, b) < limit)
     }
 
     /// Even-odd crossing test on the edges of p's band (the region's rings
@@ -298,12 +298,6 @@ impl EdgeBands {
             .count();
         crossings % 2 == 1
     }
-}
-
-fn segment_distance(p: Point, a: Point, b: Point) -> f64 {
-    let ab = b - a;
-    let t = if ab.length_squared() > 0.0 { ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
-    p.distance(a + ab * t)
 }
 
 fn route(point: SupportPoint, index: &[EdgeBands], r: &TreeRules) -> Option<Pillar> {
@@ -522,7 +516,7 @@ mod tests {
                 // Off the grid of the square's edges: on-boundary points may go either way.
                 let p = Point::new(-7.5 + f64::from(i) * 0.25 + 0.011, -7.5 + f64::from(j) * 0.25 + 0.013);
                 assert_eq!(bands.contains(p), ring.contains(p), "{p:?}");
-                let near = ring.rings().flat_map(Polygon::edges).any(|(a, b)| segment_distance(p, a, b) < 0.7);
+                let near = ring.rings().flat_map(Polygon::edges).any(|(a, b)| point_segment_distance(p, a, b) < 0.7);
                 assert_eq!(bands.within(p, 0.7), near || ring.contains(p), "{p:?}");
             }
         }
