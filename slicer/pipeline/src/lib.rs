@@ -13,7 +13,6 @@
 //! the machine stage), and — as their stage crates land — `laser`, `shell`. The machine stages
 //! ([`stages::fdm`], [`stages::sla`]) turn any finished mesh into
 //! `print.gcode` or `part.sl1`; [`run_mesh`] runs them alone.
-pub mod inspect;
 pub mod options;
 pub mod out;
 pub mod progress;
@@ -27,7 +26,9 @@ use std::path::{Path, PathBuf};
 use dualtile_mesh::Mesh;
 use dualtile_profiles::{Material, Named, Printer, ProfileSet};
 
-pub use inspect::{Extent, gcode_extent};
+/// What the scheduler reads of a G-code file it did not make; re-exported so
+/// the daemon needs the pipeline alone.
+pub use dualtile_gcode::{Extent, gcode_extent};
 pub use options::StageOptions;
 pub use out::OutDir;
 pub use progress::{Cancel, Control, Progress, Stage, Tracker};

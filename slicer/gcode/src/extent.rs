@@ -26,7 +26,7 @@ pub fn gcode_extent(text: &str) -> Option<Extent> {
     let (mut relative, mut relative_e) = (false, false);
     let mut extent: Option<Extent> = None;
     for line in text.lines() {
-        let Ok(line) = dualtile_gcode::parse_line(line) else { continue };
+        let Ok(line) = crate::parse_line(line) else { continue };
         let Some(c) = line.command else { continue };
         if c.letter == 'G' && c.subcode.is_none() {
             match c.code {
