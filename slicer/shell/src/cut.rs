@@ -23,6 +23,8 @@ const SEAM_SNAP_MM: f64 = 2.0e-4;
 const SEAM_MERGE_MM: f64 = 0.02;
 /// Holes are not shrunk for the map's stretch by less than this (mm): below a printer's resolution.
 const COMPENSATION_FLOOR_MM: f64 = 0.002;
+/// Clipped holes keep this much more than their margin from the outline, for the boolean grid's rounding.
+const CLIP_SLACK_MM: f64 = 0.01;
 /// Ring points closer than this to the previous one are dropped before triangulating: they can only make slivers,
 /// and 20 µm is far below what any printer resolves.
 const MIN_SEGMENT_MM: f64 = 0.02;
@@ -44,11 +46,22 @@ pub struct CutOptions {
     /// bridges are at least as wide on the surface as in the plane. Default 0: holes cut as given.
     /// [`crate::make_shell`] sets it from the connectors.
     pub bridge_mm: f64,
+    /// Holes refused only for coming too near the map's outline (a rim, a closed model's seam, the join of a
+    /// cap) are clipped to the map inset by a bridge (`max(bridge_mm, margin_mm)`) instead of left solid, so the
+    /// pattern runs up to the rim or seam; pieces narrower than a bridge are dropped. Default true.
+    pub clip_at_outline: bool,
 }
 
 impl Default for CutOptions {
     fn default() -> Self {
-        Self { edge_mm: 2.0, min_stretch: 0.55, max_anisotropy: 1.35, margin_mm: 1.0, bridge_mm: 0.0 }
+        Self {
+            edge_mm: 2.0,
+            min_stretch: 0.55,
+            max_anisotropy: 1.35,
+            margin_mm: 1.0,
+            bridge_mm: 0.0,
+            clip_at_outline: true,
+        }
     }
 }
 
@@ -63,6 +76,8 @@ pub struct CutSurface {
     pub holes_dropped: usize,
     /// Of those, the ones too near the map's outline (a rim, or a closed model's seam).
     pub holes_dropped_at_boundary: usize,
+    /// Of `holes_cut`, the pieces of holes clipped at the map's outline (see [`CutOptions::clip_at_outline`]).
+    pub holes_clipped: usize,
     /// The holes cut, in the parameter plane (one copy each).
     pub holes_uv: Vec<Polygon>,
     /// Boundary loops of the cut surface (holes plus the surface's own).
@@ -150,6 +165,8 @@ pub struct HoleChoice {
     pub unique: usize,
     pub dropped: usize,
     pub dropped_at_boundary: usize,
+    /// Of `unique`, the pieces of holes clipped at the outline (see [`CutOptions::clip_at_outline`]).
+    pub clipped: usize,
 }
 
 const DIAGONAL: f64 = std::f64::consts::FRAC_1_SQRT_2;
@@ -173,12 +190,77 @@ struct Judge<'a> {
     /// A non-wrapping map's outline, which no hole may come within the margin of (sampling around the hole
     /// alone can miss a narrow notch of the outline, such as a seam's tip).
     outline: Option<crate::from_model::Outline>,
+    /// The map inset by a bridge, which holes near the outline are clipped to (see [`Judge::clipping`]).
+    inset: Option<Region>,
 }
 
 impl<'a> Judge<'a> {
     fn new(surface: &'a MappedSurface, options: &'a CutOptions) -> Self {
         let outline = surface.u_period.is_none().then(|| crate::from_model::Outline::new(surface));
-        Self { surface, locator: Locator::new(surface), stretch: surface.stretch(), options, outline }
+        Self { surface, locator: Locator::new(surface), stretch: surface.stretch(), options, outline, inset: None }
+    }
+
+    /// Clips holes refused at the outline, if the options ask for it (one offset of the whole map: the cut does
+    /// it, the placement's hole counts do not).
+    fn clipping(mut self) -> Result<Self, ShellError> {
+        if !self.options.clip_at_outline {
+            return Ok(self);
+        }
+        let mut outline = Region::from_even_odd(&boundary_rings(self.surface)?);
+        if let Some(period) = self.surface.u_period {
+            // The wrap is no outline: the map continues across u = 0 and u = period.
+            outline = outline
+                .union(&outline.translated(Point::new(period, 0.0)))
+                .union(&outline.translated(Point::new(-period, 0.0)));
+        }
+        self.inset = Some(outline.offset(-(self.clip_margin() + CLIP_SLACK_MM), Join::default()));
+        Ok(self)
+    }
+
+    /// Solid kept between a clipped hole and the outline: at least a bridge.
+    fn clip_margin(&self) -> f64 {
+        self.options.bridge_mm.max(self.options.margin_mm)
+    }
+
+    /// The pieces of a hole refused for coming near the outline: the hole (shrunk for the stretch) inside the
+    /// inset map, opened by half a bridge so no part narrower than a bridge is left; each piece at least a bridge
+    /// square, without islands of solid inside it, and accepted on its own. Empty for holes refused for the
+    /// map's stretch, and when not clipping.
+    fn clipped(&self, hole: &Polygon, edit: &dyn Fn(Polygon) -> Option<Polygon>) -> Vec<Polygon> {
+        let Some(inset) = &self.inset else { return Vec::new() };
+        if !self.near_outline(hole) {
+            return Vec::new();
+        }
+        let Some(shrunk) = self.compensated(hole.clone()) else { return Vec::new() };
+        let inside = Region::from_polygon(&shrunk).intersection(inset);
+        if inside.is_empty() {
+            return Vec::new();
+        }
+        let w = self.clip_margin();
+        let opened = inside.offset(-0.5 * w, Join::default()).offset(0.5 * w, Join::default()).intersection(&inside);
+        let mut rings: Vec<Polygon> = opened
+            .parts
+            .into_iter()
+            .filter(|part| part.holes.is_empty())
+            .filter_map(|part| {
+                let mut closed = part.outer.points().to_vec();
+                closed.push(closed[0]);
+                let mut simple = simplify_polyline(&closed, crate::pattern::SIMPLIFY_MM);
+                simple.pop();
+                Polygon::new(simple).ok().filter(Polygon::is_simple)
+            })
+            .filter(|ring| ring.area() >= w * w && self.accepts(ring))
+            .collect();
+        // Pieces of one hole can be split by a notch of the hole narrower than a bridge (between a dog's legs):
+        // once clipped, that notch would be a bridge between two holes. Keep the larger piece of any such pair.
+        rings.sort_by(|a, b| b.area().total_cmp(&a.area()));
+        let mut pieces: Vec<Polygon> = Vec::new();
+        for ring in rings {
+            if pieces.iter().all(|p| polygon_distance(p, &ring) >= w) {
+                pieces.push(ring);
+            }
+        }
+        pieces.into_iter().filter_map(edit).collect()
     }
 
     fn wrap(&self, p: Point) -> Point {
@@ -244,22 +326,34 @@ impl<'a> Judge<'a> {
     fn choose(&self, pattern: &PeriodicPattern, edit: &dyn Fn(Polygon) -> Option<Polygon>) -> HoleChoice {
         let bbox = BoundingBox::from_points(&self.surface.uv.iter().map(|p| Point::from_array(*p)).collect::<Vec<_>>());
         let mut accepted = Vec::new();
-        let (mut unique, mut dropped, mut dropped_at_boundary) = (0, 0, 0);
+        let (mut unique, mut dropped, mut dropped_at_boundary, mut clipped) = (0, 0, 0, 0);
         for hole in pattern.instances_within(bbox) {
             let c = hole.centroid();
             let counted = match self.surface.u_period {
                 Some(period) => (0.0..period).contains(&c.x),
                 None => true,
             };
+            let in_period = |p: &Polygon| match self.surface.u_period {
+                Some(period) => (0.0..period).contains(&p.centroid().x),
+                None => true,
+            };
             if let Some(kept) = self.accepts(&hole).then(|| self.compensated(hole.clone())).flatten().and_then(edit) {
                 unique += usize::from(counted);
                 accepted.push(kept);
-            } else if counted && bbox.contains(c) {
+                continue;
+            }
+            let pieces = self.clipped(&hole, edit);
+            if !pieces.is_empty() {
+                let counted_pieces = pieces.iter().filter(|p| in_period(p)).count();
+                clipped += counted_pieces;
+                unique += counted_pieces;
+                accepted.extend(pieces);
+            } else if counted && self.locator.locate(self.wrap(c), 1e-9).is_some() {
                 dropped += 1;
                 dropped_at_boundary += usize::from(self.near_outline(&hole));
             }
         }
-        HoleChoice { accepted, unique, dropped, dropped_at_boundary }
+        HoleChoice { accepted, unique, dropped, dropped_at_boundary, clipped }
     }
 }
 
@@ -298,7 +392,7 @@ pub fn cut_edited(
     if !(options.edge_mm.is_finite() && options.edge_mm > 0.0) {
         return Err(ShellError::Options(format!("edge_mm must be positive, got {}", options.edge_mm)));
     }
-    let judge = Judge::new(surface, options);
+    let judge = Judge::new(surface, options).clipping()?;
     let choice = judge.choose(pattern, edit);
     let poles = collapsed_rows(surface);
     let outline = Region::from_even_odd(&boundary_rings(surface)?);
@@ -367,6 +461,12 @@ pub fn cut_edited(
     if let Some(period) = surface.u_period {
         match_seams(&mut rings, period);
     }
+    // The boolean drops collinear points, so a chart seam that is straight in the plane (a band's join row) loses
+    // the map's vertices along it, and its re-triangulated edges would cut the corners of the 3D polygon that the
+    // other chart follows: put them back, so both sides of the seam lie on the same 3D edges.
+    let seam_points = seam_vertices(surface, shift);
+    let rings: Vec<Vec<Point>> =
+        rings.iter().map(|r| drop_close_points(&with_points_on_edges(r, &seam_points))).collect();
     let rings: Vec<Vec<Point>> = rings.iter().map(|r| densify(r, options.edge_mm, surface.u_period)).collect();
     let (points, mut triangles) = triangulate(&rings, options.edge_mm, |p| remaining.contains(p))?;
     let mut points = points;
@@ -394,6 +494,9 @@ pub fn cut_edited(
     if surface.u_period.is_none() {
         // A closed model's seam: both sides were re-triangulated on their own; close it before anything else.
         crate::from_model::zip_seams(&mut mesh, surface);
+    } else {
+        // The same for the joins between a surface of revolution's caps and its band.
+        crate::from_model::zip_chart_seams(&mut mesh, surface);
     }
     let pinches = separate_pinches(&mut mesh);
     let holes_uv: Vec<Polygon> = match surface.u_period {
@@ -406,6 +509,7 @@ pub fn cut_edited(
         holes_cut: choice.unique,
         holes_dropped: choice.dropped,
         holes_dropped_at_boundary: choice.dropped_at_boundary,
+        holes_clipped: choice.clipped,
         holes_uv,
         boundary_loops,
         pinches,
@@ -649,6 +753,95 @@ fn match_seams(rings: &mut [Vec<Point>], period: f64) {
     }
 }
 
+/// A map's vertices on its seams (see [`MappedSurface::outline_edges`]), moved by `shift` and, on a wrapping map,
+/// repeated a period either way, in a grid.
+fn seam_vertices(surface: &MappedSurface, shift: Point) -> PointGrid {
+    let (_, seams) = surface.outline_edges();
+    let mut points: Vec<Point> =
+        seams.iter().flat_map(|&(a, b)| [a, b]).map(|v| Point::from_array(surface.uv[v as usize])).collect();
+    points.sort_by(|p, q| (p.x, p.y).partial_cmp(&(q.x, q.y)).unwrap_or(std::cmp::Ordering::Equal));
+    points.dedup();
+    let copies: &[f64] = if surface.u_period.is_some() { &[-1.0, 0.0, 1.0] } else { &[0.0] };
+    let period = surface.u_period.unwrap_or(0.0);
+    let all: Vec<Point> =
+        points.iter().flat_map(|&p| copies.iter().map(move |&k| p + shift + Point::new(k * period, 0.0))).collect();
+    PointGrid::new(all)
+}
+
+/// Points in a uniform grid, for finding those on a segment.
+struct PointGrid {
+    points: Vec<Point>,
+    cell: f64,
+    cells: HashMap<(i64, i64), Vec<u32>>,
+}
+
+/// A seam vertex this close to a ring edge (mm, in the plane) lies on it: the boolean grid moves points by far less.
+const ON_EDGE_MM: f64 = 1e-3;
+
+impl PointGrid {
+    fn new(points: Vec<Point>) -> Self {
+        let bbox = BoundingBox::from_points(&points);
+        let cell = if points.is_empty() {
+            1.0
+        } else {
+            (bbox.size().x * bbox.size().y / points.len() as f64).sqrt().max(1e-3) * 2.0
+        };
+        let mut grid = Self { points, cell, cells: HashMap::new() };
+        for (i, p) in grid.points.iter().enumerate() {
+            let k = grid.key(*p);
+            grid.cells.entry(k).or_default().push(i as u32);
+        }
+        grid
+    }
+
+    fn key(&self, p: Point) -> (i64, i64) {
+        ((p.x / self.cell).floor() as i64, (p.y / self.cell).floor() as i64)
+    }
+
+    /// The points strictly inside segment `a`–`b` (within [`ON_EDGE_MM`]), ordered from `a`.
+    fn on_segment(&self, a: Point, b: Point) -> Vec<Point> {
+        if self.points.is_empty() {
+            return Vec::new();
+        }
+        let (lo, hi) = (self.key(a.min(b) - Point::splat(ON_EDGE_MM)), self.key(a.max(b) + Point::splat(ON_EDGE_MM)));
+        if (hi.0 - lo.0 + 1) * (hi.1 - lo.1 + 1) > 1_000_000 {
+            return Vec::new();
+        }
+        let d = b - a;
+        let length2 = d.length_squared();
+        let mut found: Vec<(f64, Point)> = Vec::new();
+        for x in lo.0..=hi.0 {
+            for y in lo.1..=hi.1 {
+                for &i in self.cells.get(&(x, y)).map_or(&[][..], Vec::as_slice) {
+                    let p = self.points[i as usize];
+                    let t = (p - a).dot(d) / length2.max(f64::MIN_POSITIVE);
+                    if t > 0.0
+                        && t < 1.0
+                        && p.distance(a + d * t) <= ON_EDGE_MM
+                        && p.distance(a).min(p.distance(b)) > MIN_SEGMENT_MM
+                    {
+                        found.push((t, p));
+                    }
+                }
+            }
+        }
+        found.sort_by(|x, y| x.0.total_cmp(&y.0));
+        found.into_iter().map(|(_, p)| p).collect()
+    }
+}
+
+/// `ring` with the points of `grid` that lie on its edges inserted.
+fn with_points_on_edges(ring: &[Point], grid: &PointGrid) -> Vec<Point> {
+    let n = ring.len();
+    let mut out = Vec::with_capacity(n);
+    for i in 0..n {
+        let (a, b) = (ring[i], ring[(i + 1) % n]);
+        out.push(a);
+        out.extend(grid.on_segment(a, b));
+    }
+    out
+}
+
 /// Splits every edge into pieces no longer than `edge`. Splits of seam edges depend only on their end points, so
 /// the two sides of a seam get the same points.
 fn densify(ring: &[Point], edge: f64, _period: Option<f64>) -> Vec<Point> {
@@ -874,6 +1067,17 @@ pub fn near_cut_holes(cut: &CutSurface, u_period: Option<f64>, points: &[Point],
             })
         })
         .collect()
+}
+
+/// The distance between two disjoint polygons' outlines (0 if their edges cross).
+fn polygon_distance(a: &Polygon, b: &Polygon) -> f64 {
+    let mut best = f64::INFINITY;
+    for (p, q) in a.edges() {
+        for (r, t) in b.edges() {
+            best = best.min(crate::from_model::segments_apart(p, q, r, t));
+        }
+    }
+    best
 }
 
 fn segment_distance(p: Point, a: Point, b: Point) -> f64 {

@@ -25,10 +25,12 @@ use crate::{MappedSurface, ModelReport, Shell, ShellError, ShellOptions, make_sh
 pub const SEAM_ZIP_MM: f64 = 5.0e-3;
 
 /// The cut's anisotropy limit on a model's map is raised to at least this (a right angle may open or close by up to
-/// about 27° under a hole, against 17° at the cut's default 1.35): a closed model cut open along a seam tree
-/// cannot flatten much better, and at 1.35 most of a pebble's surface stays solid. shell.json's
-/// `distortion_cut_faces` reports what the holes actually sit on.
-pub const MODEL_MAX_ANISOTROPY: f64 = 1.6;
+/// about 37° under a hole, against 17° at the cut's default 1.35). The limit is a matter of looks only: bridges are
+/// widened for the smallest stretch under each hole whatever the anisotropy ([`crate::CutOptions::bridge_mm`]), so
+/// the wall and connector checks hold at any limit. A closed model cut open along a seam tree cannot flatten much
+/// better, and on `models/pebble.obj` (60 tiles) the area left uncut is 42 % at 1.6, 16 % at 1.8, 7 % at 1.9 and
+/// 3 % at 2.0; shell.json's `distortion_cut_faces` reports what the holes actually sit on (21° on average there).
+pub const MODEL_MAX_ANISOTROPY: f64 = 2.0;
 
 /// A model must be at least this many walls across to carry holes.
 pub const MIN_WALLS_ACROSS: f64 = 10.0;
@@ -209,6 +211,21 @@ pub fn zip_seams(mesh: &mut Mesh, surface: &MappedSurface) -> usize {
         .into_iter()
         .map(|(a, b)| (surface.mesh.vertices[a as usize], surface.mesh.vertices[b as usize]))
         .collect();
+    zip_along(mesh, seam)
+}
+
+/// [`zip_seams`] for the seams between the charts of a wrapping map (a surface of revolution's caps and band,
+/// see [`MappedSurface::outline_edges`]); its rims and its wrap are left alone. Returns the vertices welded away.
+pub fn zip_chart_seams(mesh: &mut Mesh, surface: &MappedSurface) -> usize {
+    let (_, seams) = surface.outline_edges();
+    let seam: Vec<(Vec3, Vec3)> = seams
+        .into_iter()
+        .map(|(a, b)| (surface.mesh.vertices[a as usize], surface.mesh.vertices[b as usize]))
+        .collect();
+    zip_along(mesh, seam)
+}
+
+fn zip_along(mesh: &mut Mesh, seam: Vec<(Vec3, Vec3)>) -> usize {
     if seam.is_empty() {
         return 0;
     }
@@ -479,6 +496,11 @@ fn point_segment_distance(p: Point, a: Point, b: Point) -> f64 {
     let d = b - a;
     let t = if d.length_squared() > 0.0 { ((p - a).dot(d) / d.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
     p.distance(a + d * t)
+}
+
+/// The distance between segments `a`–`b` and `p`–`q` (0 if they cross).
+pub(crate) fn segments_apart(a: Point, b: Point, p: Point, q: Point) -> f64 {
+    segment_distance(a, b, p, q)
 }
 
 fn segment_distance(a: Point, b: Point, p: Point, q: Point) -> f64 {

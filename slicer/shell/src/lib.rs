@@ -14,6 +14,7 @@
 //! [`make_shell`] runs 2–4; [`Shell::write`] writes shell.stl, shell.3mf, shell.json, shell.png and
 //! midsurface.json.
 pub mod check;
+pub mod coverage;
 pub mod cut;
 pub mod design;
 pub mod from_model;
@@ -43,7 +44,7 @@ pub use from_model::{
 pub use model::{ModelReport, load_model, repair};
 pub use output::{DistortionSummary, ShellReport};
 pub use placement::{Placement, Scale};
-pub use revolve::{POLE_FLOOR, Primitive, revolve};
+pub use revolve::{Primitive, revolve};
 pub use surface::{FaceStretch, MappedSurface};
 pub use thicken::{Thickened, thicken};
 
@@ -268,7 +269,10 @@ fn shell_from_holes(
         return Err(ShellError::Shell(format!("the thickened shell is not one closed outward body: {body:?}")));
     }
     let min_wall = min_thickness(&thick.mesh, 3.0 * options.wall_mm);
-    let report = ShellReport::new(surface, &cut, &thick, &body, min_wall, placement, options);
+    // The side of the square each hollow tile has to itself in the plane.
+    let spacing = (pattern.cell_area() / pattern.islands.len().max(1) as f64).sqrt();
+    let coverage = coverage::coverage(surface, &cut.holes_uv, spacing);
+    let report = ShellReport::new(surface, &cut, &thick, &body, min_wall, placement, options).with_coverage(coverage);
     let connector_uv = connector_vertex.iter().map(|&k| connector_sites[k]).collect();
     Ok(Shell {
         mesh: thick.mesh,

@@ -44,6 +44,13 @@ pub struct ShellReport {
     /// Of those, the ones left solid because they came within the margin of the map's outline (a closed model's
     /// seam, an open surface's rim).
     pub tiles_left_solid_at_boundary: usize,
+    /// Of `tiles_cut`, the holes that are pieces of hollow tiles clipped at a rim or seam instead of left solid.
+    pub tiles_clipped: usize,
+    /// Share of the surface's area left out of the pattern: farther than half a tile from every hole cut and
+    /// outside the half-tile bands along rims and seams (see [`crate::coverage`]).
+    pub uncut_area_fraction: f64,
+    /// The figures `uncut_area_fraction` comes from.
+    pub coverage: crate::coverage::Coverage,
     pub seams: Vec<String>,
     pub placement: Option<Placement>,
     pub wall_mm: f64,
@@ -100,6 +107,9 @@ impl ShellReport {
             tiles_cut: cut.holes_cut,
             tiles_left_solid: cut.holes_dropped,
             tiles_left_solid_at_boundary: cut.holes_dropped_at_boundary,
+            tiles_clipped: cut.holes_clipped,
+            uncut_area_fraction: 0.0,
+            coverage: crate::coverage::Coverage::default(),
             seams: surface.seams.clone(),
             placement,
             wall_mm: options.wall_mm,
@@ -116,6 +126,13 @@ impl ShellReport {
             paper_sphere: PAPER_SPHERE,
             model: None,
         }
+    }
+}
+
+impl ShellReport {
+    /// The report with its coverage figures (see [`crate::coverage`]).
+    pub(crate) fn with_coverage(self, coverage: crate::coverage::Coverage) -> Self {
+        Self { uncut_area_fraction: coverage.uncut_area_fraction, coverage, ..self }
     }
 }
 

@@ -9,6 +9,9 @@ use serde::Serialize;
 
 use crate::ShellError;
 
+/// Edges as pairs of vertex indices.
+pub type EdgeList = Vec<(u32, u32)>;
+
 /// A triangle mesh with one parameter-plane point per vertex.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MappedSurface {
@@ -71,6 +74,34 @@ impl MappedSurface {
             )));
         }
         Ok(())
+    }
+
+    /// The map's open edges that are real edges of the surface, as vertex pairs: the *rims* (the 3D surface's
+    /// own boundary) and the *seams* (edges whose twin, the same two points in 3D the other way round, is open too:
+    /// a closed model's cut seam, or where two charts of a surface of revolution meet). A wrapping map's columns at
+    /// `u = 0` and `u = u_period` are neither (the map closes there), nor are edges with no length in 3D (a pole
+    /// row).
+    pub fn outline_edges(&self) -> (EdgeList, EdgeList) {
+        let open = crate::thicken::open_edges(&self.mesh);
+        let scale = self.mesh.bounds().map_or(1.0, |b| b.size().max_element().max(1.0));
+        let key = |v: u32| self.mesh.vertices[v as usize].to_array().map(f64::to_bits);
+        let ends: std::collections::HashSet<([u64; 3], [u64; 3])> =
+            open.iter().map(|&(a, b)| (key(a), key(b))).collect();
+        let on_wrap = |v: u32| {
+            self.u_period.is_some_and(|period| {
+                let u = self.uv[v as usize][0];
+                u.abs() <= 1e-9 * period || (u - period).abs() <= 1e-9 * period
+            })
+        };
+        let (mut rims, mut seams) = (Vec::new(), Vec::new());
+        for (a, b) in open {
+            let length = self.mesh.vertices[a as usize].distance(self.mesh.vertices[b as usize]);
+            if length <= 1e-9 * scale || (on_wrap(a) && on_wrap(b)) {
+                continue;
+            }
+            if ends.contains(&(key(b), key(a))) { seams.push((a, b)) } else { rims.push((a, b)) }
+        }
+        (rims, seams)
     }
 
     pub fn uv_triangle(&self, t: usize) -> [glam::DVec2; 3] {

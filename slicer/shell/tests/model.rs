@@ -88,7 +88,10 @@ fn a_closed_pebble_read_from_obj_is_cut_along_its_bottom_seam_and_closed_again()
     cut_options.bridge_mm = options.connector_width_mm;
     cut_options.max_anisotropy = dualtile_shell::from_model::MODEL_MAX_ANISOTROPY;
     let cut = dualtile_shell::cut(&model.surface, &pattern.hollows, &cut_options).unwrap();
-    assert!(cut.holes_cut > 0 && cut.holes_dropped_at_boundary > 0, "some holes meet the seam and are dropped");
+    assert!(
+        cut.holes_cut > 0 && cut.holes_clipped + cut.holes_dropped_at_boundary > 0,
+        "some holes meet the seam and are clipped there or dropped"
+    );
     let uv = |v: u32| dualtile_geom::Point::from_array(model.surface.uv[v as usize]);
     for hole in &cut.holes_uv {
         for &(a, b) in &rim {
@@ -108,6 +111,8 @@ fn a_closed_pebble_read_from_obj_is_cut_along_its_bottom_seam_and_closed_again()
         assert!(report["distortion_all_faces"][key].as_f64().unwrap().is_finite(), "{key}");
     }
     assert_eq!(report["tiles_cut"].as_u64().unwrap() as usize, r.tiles_cut);
+    let uncut = report["uncut_area_fraction"].as_f64().unwrap();
+    assert!(uncut <= 0.10, "{uncut} of the pebble is left uncut: {r:?}");
     assert!(report["tiles_left_solid_at_boundary"].as_u64().unwrap() <= report["tiles_left_solid"].as_u64().unwrap());
 }
 
@@ -202,12 +207,15 @@ fn a_20k_face_pebble_with_150_tiles() {
     let thinnest = check_written_stl(dir.path(), 1.2, r.tiles_cut, 0);
     println!(
         "pebble {} faces: parametrise {mapped:.2} s, cut + thicken {cut:.2} s; {} tiles cut, {} left solid ({} at the \
-         seam), {:.1} cm³, thinnest wall {thinnest:.3} mm",
+         seam), {} clipped, uncut {:.3} of the area, {:.1} cm³, thinnest wall {thinnest:.3} mm",
         mesh.triangles.len(),
         r.tiles_cut,
         r.tiles_left_solid,
         r.tiles_left_solid_at_boundary,
+        r.tiles_clipped,
+        r.uncut_area_fraction,
         r.volume_cm3
     );
     assert!(r.tiles_cut >= 100, "{r:?}");
+    assert!(r.uncut_area_fraction <= 0.10, "{r:?}");
 }

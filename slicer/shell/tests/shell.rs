@@ -10,8 +10,11 @@ fn an_open_cylinder_lampshade_becomes_one_closed_shell_with_a_tunnel_per_tile() 
     let surface = Primitive::parse("cylinder:80x60").unwrap().surface(4.0);
     let shell = make_shell(&surface, &tiling(), &coarse(30)).unwrap();
     let r = &shell.report;
-    assert!(r.tiles_cut >= 20 && r.tiles_cut <= 40, "{r:?}");
+    // About 30 whole tiles, and the pieces of those clipped at the rims.
+    let whole = r.tiles_cut - r.tiles_clipped;
+    assert!((20..=40).contains(&whole) && r.tiles_clipped > 0, "{r:?}");
     assert_eq!(r.boundary_loops, r.tiles_cut + 2);
+    assert!(r.uncut_area_fraction <= 0.10, "{r:?}");
     let dir = tempfile::tempdir().unwrap();
     shell.write(dir.path(), 120).unwrap();
     check_written(dir.path(), 1.2, r.tiles_cut, 2);
@@ -21,22 +24,30 @@ fn an_open_cylinder_lampshade_becomes_one_closed_shell_with_a_tunnel_per_tile() 
 }
 
 #[test]
-fn a_sphere_closes_around_its_wrap_and_keeps_its_polar_caps_solid() {
+fn a_sphere_closes_around_its_wrap_and_is_patterned_over_its_caps() {
     let surface = Primitive::parse("sphere:60").unwrap().surface(4.0);
     let shell = make_shell(&surface, &tiling(), &coarse(25)).unwrap();
     let r = &shell.report;
-    assert!(r.tiles_cut >= 15 && r.tiles_cut <= 35, "{r:?}");
-    assert!(r.tiles_left_solid > 0, "the caps leave some tiles solid: {r:?}");
+    // Tiles this large (25 on a 60 mm sphere) cross the caps' joins often: many of the holes are clipped pieces.
+    assert!((15..=60).contains(&r.tiles_cut), "{r:?}");
     let dir = tempfile::tempdir().unwrap();
     shell.write(dir.path(), 120).unwrap();
     check_written(dir.path(), 1.2, r.tiles_cut, 0);
+    // Holes on the caps too: some lie above 60° of latitude (|z| > 26 mm), where the band's map alone shrank
+    // tiles below half their size.
+    let polar = shell.mid.vertices.iter().filter(|p| p.z.abs() > 26.0).count();
+    let open = dualtile_shell::thicken::open_edges(&shell.mid);
+    let polar_hole_edges = open.iter().filter(|&&(a, _)| shell.mid.vertices[a as usize].z.abs() > 26.0).count();
+    assert!(polar > 0 && polar_hole_edges > 0, "no hole edge near the poles");
+    assert!(r.uncut_area_fraction <= 0.10, "{r:?}");
     // Every connector site is on the mid-surface sphere (radius 30), up to the sag of its 4 mm facets (a quad's
     // diagonal of 5.7 mm sags 5.7² / (8·30) ≈ 0.13 mm below the sphere at its middle).
     for c in &shell.connectors {
         assert!((c.length() - 30.0).abs() < 0.2, "{c}");
     }
-    // Seamless: the map reports no seam, and no hole straddling the wrap was lost.
-    assert!(r.seams[0].starts_with("none"));
+    // No seam around the axis; the two caps' joins are named.
+    assert!(r.seams[0].starts_with("none around"), "{:?}", r.seams);
+    assert_eq!(r.seams.iter().filter(|s| s.contains("cap")).count(), 2, "{:?}", r.seams);
 }
 
 #[test]
@@ -48,6 +59,7 @@ fn a_bowl_and_a_vase_are_one_body_with_one_rim() {
         let shell = make_shell(&surface, &tiling(), &options).unwrap();
         let r = &shell.report;
         assert!(r.tiles_cut > 3, "{spec}: {r:?}");
+        assert!(r.uncut_area_fraction <= 0.10, "{spec}: {r:?}");
         let dir = tempfile::tempdir().unwrap();
         shell.write(dir.path(), 120).unwrap();
         check_written(dir.path(), 1.6, r.tiles_cut, 1);
@@ -76,7 +88,9 @@ fn the_100_mm_sphere_with_about_150_tiles_is_one_closed_shell() {
     options.connector_width_mm = 1.5;
     let shell = make_shell(&surface, &tiling(), &options).unwrap();
     let r = &shell.report;
-    assert!((120..=180).contains(&r.tiles_cut), "{r:?}");
+    let whole = r.tiles_cut - r.tiles_clipped;
+    assert!((120..=180).contains(&whole), "{r:?}");
+    assert!(r.uncut_area_fraction <= 0.10, "{r:?}");
     let dir = tempfile::tempdir().unwrap();
     shell.write(dir.path(), 400).unwrap();
     check_written(dir.path(), 1.2, r.tiles_cut, 0);
@@ -86,7 +100,9 @@ fn the_100_mm_sphere_with_about_150_tiles_is_one_closed_shell() {
 fn wider_connectors_at_one_tiling_vertex_recut_the_same_placement_with_more_solid() {
     let surface = Primitive::parse("cylinder:80x60").unwrap().surface(4.0);
     let tiling = tiling();
-    let options = coarse(30);
+    let mut options = coarse(30);
+    // Whole holes only: a hole clipped at a rim may lose a piece narrower than the wider connectors leave.
+    options.cut.clip_at_outline = false;
     let placement = choose_placement(&surface, &tiling, &options).unwrap();
     let n = tiling.tiling_vertices.len();
     let base = shell_with_connector_widths(&surface, &tiling, placement, &vec![1.5; n], &options).unwrap();
@@ -134,8 +150,10 @@ fn the_readme_lampshade_bowl_and_vase_have_a_tunnel_per_hole() {
         options.connector_width_mm = 1.5;
         let shell = make_shell(&surface, &tiling(), &options).unwrap();
         let r = &shell.report;
-        assert!(r.tiles_cut * 10 >= tiles * 7 && r.tiles_cut * 10 <= tiles * 13, "{spec}: {r:?}");
+        let whole = r.tiles_cut - r.tiles_clipped;
+        assert!(whole * 10 >= tiles * 7 && whole * 10 <= tiles * 13, "{spec}: {r:?}");
         assert_eq!(r.boundary_loops, r.tiles_cut + rims, "{spec}");
+        assert!(r.uncut_area_fraction <= 0.10, "{spec}: {r:?}");
         let dir = tempfile::tempdir().unwrap();
         shell.write(dir.path(), 200).unwrap();
         check_written(dir.path(), 1.2, r.tiles_cut, rims);
@@ -198,7 +216,9 @@ fn connector_sites_are_only_those_on_the_edge_of_a_hole_cut() {
     // the surface, and the 3D mid-surface's hole edges say independently where the holes went.
     let surface = Primitive::parse("cylinder:80x60").unwrap().surface(4.0);
     let tiling = tiling();
-    let options = coarse(30);
+    let mut options = coarse(30);
+    // Holes by the rims left solid, so that some sites have no hole cut near them.
+    options.cut.clip_at_outline = false;
     let width = options.connector_width_mm;
     let reach = dualtile_shell::CONNECTOR_REACH_WIDTHS * width;
     let placement = choose_placement(&surface, &tiling, &options).unwrap();

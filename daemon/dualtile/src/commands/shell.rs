@@ -99,11 +99,13 @@ pub fn run(args: &ShellArgs) -> Result<(), Failure> {
     shell.write(&args.out, options.render_px).map_err(Failure::user)?;
     let r = &shell.report;
     println!(
-        "{} hollow tiles cut ({} left solid, {} of them too near a seam or rim), volume {:.1} cm³, size {:.1} x {:.1} x {:.1} mm, thinnest wall {:.2} mm \
-         -> {}",
+        "{} hollow tiles cut ({} of them clipped at a seam or rim; {} left solid, {} of them too near a seam or rim), \
+         {:.1} % of the surface uncut, volume {:.1} cm³, size {:.1} x {:.1} x {:.1} mm, thinnest wall {:.2} mm -> {}",
         r.tiles_cut,
+        r.tiles_clipped,
         r.tiles_left_solid,
         r.tiles_left_solid_at_boundary,
+        100.0 * r.uncut_area_fraction,
         r.volume_cm3,
         r.size_mm[0],
         r.size_mm[1],

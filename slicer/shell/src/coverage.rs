@@ -1,0 +1,144 @@
+//! How much of the surface the pattern covers: shell.json's `uncut_area_fraction`.
+//!
+//! A point of the surface is *in the pattern* when a hole cut lies within half a pattern spacing of it in the map's
+//! plane, the pattern spacing `s` being the side of the square each hollow tile has to itself
+//! (`sqrt(lattice cell area / hollow tiles per cell)`, in plane mm): a solid tile between cut holes is pattern,
+//! not uncut material, and so is a connector. Points within `s / 2` of the map's rims and chart seams form the
+//! *bands*, where holes are kept clear of the outline by design (a rim band half a tile wide, a seam band one tile
+//! wide, half on each side). Everything else is *uncut*: a patch of plain wall at least a tile across, such as
+//! the polar caps a single wrapping map leaves, or tiles dropped for the map's stretch.
+//!
+//! `uncut_area_fraction` = (3D area of the surface's faces whose centroid is uncut) / (3D area of the surface),
+//! measured on the map's own faces before the cut. The plane is where the pattern is laid, so "a tile" means a
+//! tile as laid; where the map shrinks the plane the same reach is shorter on the surface.
+use std::collections::HashMap;
+
+use dualtile_geom::{Point, Polygon};
+use serde::Serialize;
+
+use crate::surface::MappedSurface;
+
+/// How far from a hole cut (in pattern spacings, in the plane) a point still belongs to the pattern, and how wide
+/// the bands along rims and seams are.
+pub const COVERAGE_REACH_SPACINGS: f64 = 0.5;
+
+/// shell.json's coverage figures.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Coverage {
+    /// Share of the surface area that is neither within reach of a hole cut nor in a rim or seam band.
+    pub uncut_area_fraction: f64,
+    /// Share of the surface area in the bands along rims and chart or model seams (not counted as uncut).
+    pub band_area_fraction: f64,
+    /// The pattern spacing `s` in the plane (mm); reach and band width are `s / 2`.
+    pub pattern_spacing_mm: f64,
+}
+
+/// Coverage of `surface` by the holes cut (`holes_uv`, one copy each on a wrapping map) of a pattern whose spacing
+/// in the plane is `spacing_mm` (see the module docs).
+pub fn coverage(surface: &MappedSurface, holes_uv: &[Polygon], spacing_mm: f64) -> Coverage {
+    let reach = COVERAGE_REACH_SPACINGS * spacing_mm;
+    let period = surface.u_period;
+    let shifts: &[f64] = if period.is_some() { &[-1.0, 0.0, 1.0] } else { &[0.0] };
+    let mut holes = SegmentGrid::new(reach.max(1e-6));
+    for hole in holes_uv {
+        for &k in shifts {
+            let h = hole.translated(Point::new(k * period.unwrap_or(0.0), 0.0));
+            holes.add_polygon(h);
+        }
+    }
+    let mut bands = SegmentGrid::new(reach.max(1e-6));
+    let (rims, seams) = surface.outline_edges();
+    let uv = |v: u32| Point::from_array(surface.uv[v as usize]);
+    for (a, b) in rims.into_iter().chain(seams) {
+        bands.add_segment(uv(a), uv(b));
+    }
+    let (mut total, mut band, mut uncut) = (0.0, 0.0, 0.0);
+    for (t, tri) in surface.mesh.triangles.iter().enumerate() {
+        let [p, q, r] = surface.mesh.triangle(t);
+        let area = 0.5 * (q - p).cross(r - p).length();
+        if area.is_nan() || area <= 0.0 {
+            continue;
+        }
+        total += area;
+        let c = (uv(tri[0]) + uv(tri[1]) + uv(tri[2])) / 3.0;
+        if bands.within(c, reach) {
+            band += area;
+        } else if !(holes.within(c, reach) || holes.inside(c)) {
+            uncut += area;
+        }
+    }
+    let share = |a: f64| if total > 0.0 { a / total } else { 0.0 };
+    Coverage { uncut_area_fraction: share(uncut), band_area_fraction: share(band), pattern_spacing_mm: spacing_mm }
+}
+
+/// Segments (and the polygons they came from) in a uniform grid of cells `cell` mm wide.
+struct SegmentGrid {
+    cell: f64,
+    segments: Vec<(Point, Point)>,
+    cells: HashMap<(i64, i64), Vec<u32>>,
+    polygons: Vec<Polygon>,
+    polygon_cells: HashMap<(i64, i64), Vec<u32>>,
+}
+
+impl SegmentGrid {
+    fn new(cell: f64) -> Self {
+        Self { cell, segments: Vec::new(), cells: HashMap::new(), polygons: Vec::new(), polygon_cells: HashMap::new() }
+    }
+
+    fn key(&self, p: Point) -> (i64, i64) {
+        ((p.x / self.cell).floor() as i64, (p.y / self.cell).floor() as i64)
+    }
+
+    fn add_segment(&mut self, a: Point, b: Point) {
+        let index = self.segments.len() as u32;
+        self.segments.push((a, b));
+        let (lo, hi) = (self.key(a.min(b)), self.key(a.max(b)));
+        for x in lo.0..=hi.0 {
+            for y in lo.1..=hi.1 {
+                self.cells.entry((x, y)).or_default().push(index);
+            }
+        }
+    }
+
+    fn add_polygon(&mut self, polygon: Polygon) {
+        for (a, b) in polygon.edges() {
+            self.add_segment(a, b);
+        }
+        let index = self.polygons.len() as u32;
+        let bbox = polygon.bbox();
+        let (lo, hi) = (self.key(bbox.min), self.key(bbox.max));
+        for x in lo.0..=hi.0 {
+            for y in lo.1..=hi.1 {
+                self.polygon_cells.entry((x, y)).or_default().push(index);
+            }
+        }
+        self.polygons.push(polygon);
+    }
+
+    /// Whether a segment comes within `reach` (at most one cell) of `p`.
+    fn within(&self, p: Point, reach: f64) -> bool {
+        let (x, y) = self.key(p);
+        (-1..=1).any(|dx| {
+            (-1..=1).any(|dy| {
+                self.cells.get(&(x + dx, y + dy)).is_some_and(|list| {
+                    list.iter().any(|&i| {
+                        let (a, b) = self.segments[i as usize];
+                        segment_distance(p, a, b) <= reach
+                    })
+                })
+            })
+        })
+    }
+
+    fn inside(&self, p: Point) -> bool {
+        self.polygon_cells
+            .get(&self.key(p))
+            .is_some_and(|list| list.iter().any(|&i| self.polygons[i as usize].contains(p)))
+    }
+}
+
+fn segment_distance(p: Point, a: Point, b: Point) -> f64 {
+    let d = b - a;
+    let t = if d.length_squared() > 0.0 { ((p - a).dot(d) / d.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
+    p.distance(a + d * t)
+}
