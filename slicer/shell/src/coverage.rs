@@ -142,3 +142,64 @@ fn segment_distance(p: Point, a: Point, b: Point) -> f64 {
     let t = if d.length_squared() > 0.0 { ((p - a).dot(d) / d.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
     p.distance(a + d * t)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Primitive;
+
+    fn square(x: f64, y: f64, side: f64) -> Polygon {
+        Polygon::new(vec![
+            Point::new(x, y),
+            Point::new(x + side, y),
+            Point::new(x + side, y + side),
+            Point::new(x, y + side),
+        ])
+        .unwrap()
+    }
+
+    /// Square holes, one per 10 mm cell (25 cells around), over the rows of a cylinder's map with `v` in `rows`.
+    fn grid_holes(period: f64, rows: std::ops::Range<f64>) -> Vec<Polygon> {
+        let mut holes = Vec::new();
+        let (su, sv) = (period / 25.0, 10.0);
+        let mut v = rows.start;
+        while v + sv <= rows.end + 1e-9 {
+            for k in 0..25 {
+                holes.push(square(f64::from(k) * su + 0.2 * su, v + 0.2 * sv, 0.6 * sv));
+            }
+            v += sv;
+        }
+        holes
+    }
+
+    #[test]
+    fn a_cylinder_holed_all_over_is_covered_and_half_holed_is_half_uncut() {
+        // An isometric map: 40 mm radius, 60 mm high, u in [0, 2π·40), v in [0, 60].
+        let surface = Primitive::Cylinder { diameter: 80.0, height: 60.0 }.surface(2.0);
+        let period = surface.u_period.unwrap();
+        let spacing = 10.0;
+        let all = coverage(&surface, &grid_holes(period, 0.0..60.0), spacing);
+        assert!(all.uncut_area_fraction < 0.01, "{all:?}");
+        // The bands: half a spacing along each rim.
+        let bands = 2.0 * 0.5 * spacing / 60.0;
+        assert!((all.band_area_fraction - bands).abs() < 0.02, "{all:?} against {bands}");
+        // Holes on the lower half only (the last row's tops at v = 28): from there plus the reach up to the rim band
+        // is uncut.
+        let half = coverage(&surface, &grid_holes(period, 0.0..30.0), spacing);
+        let expected = ((60.0 - 0.5 * spacing) - (28.0 + 0.5 * spacing)) / 60.0;
+        assert!((half.uncut_area_fraction - expected).abs() < 0.01, "{half:?} against {expected}");
+        let none = coverage(&surface, &[], spacing);
+        assert!((none.uncut_area_fraction + none.band_area_fraction - 1.0).abs() < 1e-9, "{none:?}");
+    }
+
+    #[test]
+    fn a_hole_across_the_wrap_covers_both_sides_of_it() {
+        let surface = Primitive::Cylinder { diameter: 80.0, height: 60.0 }.surface(2.0);
+        let period = surface.u_period.unwrap();
+        // One hole whose copy one period over reaches across u = 0: only a wrap-aware measure sees it there.
+        let hole = square(period - 3.0, 27.0, 6.0);
+        let c = coverage(&surface, &[hole], 20.0);
+        let alone = coverage(&surface, &[square(period * 0.5 - 3.0, 27.0, 6.0)], 20.0);
+        assert!((c.uncut_area_fraction - alone.uncut_area_fraction).abs() < 0.005, "{c:?} vs {alone:?}");
+    }
+}
