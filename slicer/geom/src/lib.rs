@@ -23,7 +23,7 @@ pub use arc::{polyline_length, resample_polyline};
 pub use bbox::BoundingBox;
 pub use fit::similarity_fit;
 pub use glam::{DAffine2, DVec2};
-pub use periodic::{PeriodicPattern, lattice_translations};
+pub use periodic::{PeriodicPattern, count_within, lattice_translations, scale_for_count};
 pub use polygon::{Polygon, PolygonError};
 pub use region::{Join, PolygonWithHoles, Region};
 

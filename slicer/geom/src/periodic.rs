@@ -4,7 +4,7 @@
 //! that lays the pattern over something bigger: a flat panel, a laser sheet, a 3D model's parameter domain.
 use serde::{Deserialize, Serialize};
 
-use crate::{BoundingBox, Point, Polygon};
+use crate::{BoundingBox, DAffine2, Point, Polygon, Region};
 
 /// `islands` of one period, repeated at every `i·lattice[0] + j·lattice[1]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -69,6 +69,66 @@ pub fn lattice_translations(lattice: [Point; 2], reach: BoundingBox) -> Vec<((i6
     out
 }
 
+/// How many copies of `sites` (one period's points at scale 1, repeated over `lattice`) `placement` maps into
+/// `region`: the points are taken at scale 1 and `placement` carries them to the region's coordinates.
+pub fn count_within(lattice: [Point; 2], sites: &[Point], region: &Region, placement: DAffine2) -> usize {
+    let det = placement.matrix2.determinant();
+    if sites.is_empty() || region.is_empty() || det == 0.0 || !det.is_finite() {
+        return 0;
+    }
+    let back = placement.inverse();
+    let b = region.bbox();
+    let corners = [b.min, Point::new(b.max.x, b.min.y), b.max, Point::new(b.min.x, b.max.y)];
+    let reach = BoundingBox::from_points(&corners.map(|c| back.transform_point2(c)));
+    let site_box = BoundingBox::from_points(sites);
+    let reach = BoundingBox { min: reach.min - site_box.max, max: reach.max - site_box.min };
+    let mut count = 0;
+    for (_, offset) in lattice_translations(lattice, reach) {
+        for &site in sites {
+            let p = placement.transform_point2(site + offset);
+            if b.contains(p) && region.contains(p) {
+                count += 1;
+            }
+        }
+    }
+    count
+}
+
+/// The scale at which about `n` copies of `sites` fall inside `region` (see [`count_within`]; `placement(s)` maps
+/// the scale-1 plane for scale `s`), with the count it gives.
+///
+/// The estimate comes from areas alone: at scale `s` a region of area A holds about `A / (s² · cell)` periods,
+/// each with `sites.len()` sites, so `s₀ = sqrt(sites · A / (n · cell))`. The boundary makes the true count a step
+/// function of `s` around that, so scales within a factor 1.5 of `s₀` are counted and the one whose count is
+/// nearest `n` wins (ties: the one nearest `s₀`). `None` for a degenerate lattice, no sites, an empty region or
+/// `n = 0`.
+pub fn scale_for_count(
+    lattice: [Point; 2],
+    sites: &[Point],
+    region: &Region,
+    n: usize,
+    placement: impl Fn(f64) -> DAffine2,
+) -> Option<(f64, usize)> {
+    let cell = lattice[0].perp_dot(lattice[1]).abs();
+    let area = region.area();
+    if n == 0 || sites.is_empty() || !(cell > 0.0 && cell.is_finite()) || area <= 0.0 {
+        return None;
+    }
+    let s0 = (sites.len() as f64 * area / (n as f64 * cell)).sqrt();
+    // Counts change by whole sites; steps of 1 % in scale are about 2 % in count, finer than any boundary effect.
+    const STEPS: i32 = 41;
+    let mut best: Option<(usize, i32, f64, usize)> = None;
+    for k in -STEPS..=STEPS {
+        let s = s0 * 1.5_f64.powf(f64::from(k) / f64::from(STEPS));
+        let count = count_within(lattice, sites, region, placement(s));
+        let key = (count.abs_diff(n), k.abs());
+        if best.is_none_or(|(miss, far, _, _)| key < (miss, far)) {
+            best = Some((key.0, key.1, s, count));
+        }
+    }
+    best.map(|(_, _, s, count)| (s, count))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -81,6 +141,42 @@ mod tests {
             c + Point::new(-half, half),
         ])
         .unwrap()
+    }
+
+    #[test]
+    fn the_fitted_scale_puts_about_n_sites_in_the_region() {
+        // A sheared lattice with two sites per period, a disc-like octagon and a rotated, shifted placement.
+        let lattice = [Point::new(7.0, 0.0), Point::new(2.5, 6.0)];
+        let sites = [Point::new(0.3, 0.2), Point::new(3.9, 3.1)];
+        let ring: Vec<Point> = (0..64)
+            .map(|k| Point::new(60.0, 40.0) + 50.0 * Point::from_angle(std::f64::consts::TAU * k as f64 / 64.0))
+            .collect();
+        let region = Region::from_polygon(&Polygon::new(ring).unwrap());
+        let placement = |s: f64| {
+            DAffine2::from_translation(Point::new(60.0, 40.0))
+                * DAffine2::from_angle(0.7)
+                * DAffine2::from_scale(Point::splat(s))
+                * DAffine2::from_translation(-sites[0])
+        };
+        for n in [3, 12, 40, 150] {
+            let (s, count) = scale_for_count(lattice, &sites, &region, n, placement).unwrap();
+            assert_eq!(count, count_within(lattice, &sites, &region, placement(s)));
+            // Brute force over a generous index range, independently of lattice_translations.
+            let mut brute = 0;
+            for i in -40..=40 {
+                for j in -40..=40 {
+                    for site in sites {
+                        let p =
+                            placement(s).transform_point2(site + lattice[0] * f64::from(i) + lattice[1] * f64::from(j));
+                        brute += usize::from(region.contains(p));
+                    }
+                }
+            }
+            assert_eq!(brute, count, "n = {n}");
+            assert!(count.abs_diff(n) <= 1 + n / 10, "n = {n}: {count} sites at scale {s}");
+        }
+        assert_eq!(scale_for_count(lattice, &sites, &region, 0, placement), None);
+        assert_eq!(scale_for_count([Point::X, Point::X], &sites, &region, 5, placement), None);
     }
 
     #[test]

@@ -3,6 +3,8 @@ use dualtile_geom::{DAffine2, Join, Point, Polygon, Region};
 use dualtile_tiling::{TileKind, Tiling};
 use serde::Serialize;
 
+use dualtile_pattern::BorderIslands;
+
 use crate::topology::Patch;
 use crate::{LaserError, MAX_TILES, PieceKind};
 
@@ -14,6 +16,24 @@ pub const BRIDGE_ARC_ERROR_MM: f64 = 0.005;
 /// round ends and of the kerf offset, and the boolean grid, never make a bridge
 /// come out narrower than asked.
 pub const BRIDGE_ALLOWANCE_MM: f64 = 0.02;
+
+/// How far inside the frames (in bridge widths) clipped tiles are checked for parts too thin to cut.
+pub const FRAME_BAND_BRIDGES: f64 = 3.0;
+
+/// With clipped borders, the parts of either piece near the frames that are thinner than a bridge once cut: the
+/// hollow's narrower than a bridge plus a kerf on each side (the beam takes the kerf from the hollow side), the
+/// solid's narrower than a bridge. An opening (shrink, then grow back by the same radius) keeps exactly the parts
+/// a disc that wide reaches, so what it takes away within `band` changes sides. Elsewhere the design stands: the
+/// bridges there are made wide enough and the tiles are the tiling's.
+fn clean_near_frames(solid: &Region, sheet: &Region, band: &Region, bridge: f64, kerf: f64) -> Region {
+    let join = Join::Round { max_error_mm: BRIDGE_ARC_ERROR_MM };
+    let open = |r: &Region, radius: f64| r.offset(-radius, join).offset(radius, join);
+    let hollow = sheet.difference(solid);
+    let thin_hollow = hollow.difference(&open(&hollow, bridge / 2.0 + kerf)).intersection(band);
+    let solid = solid.union(&thin_hollow);
+    let thin_solid = solid.difference(&open(&solid, bridge / 2.0)).intersection(band);
+    solid.difference(&thin_solid)
+}
 
 /// A bridge at a tiling vertex, joining two tiles of one kind.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -35,6 +55,8 @@ pub struct Design {
     pub hollow_actual: Region,
     pub bridges: Vec<Bridge>,
     pub merged_scraps: usize,
+    /// Clipped tiles the frames cut loose or too thin, given to the other piece.
+    pub dropped_at_frames: usize,
     /// The solid piece as designed, before crumbs were moved.
     pub designed: Region,
 }
@@ -103,15 +125,22 @@ fn into_tile(polygon: &Polygon, corner: usize, reach: f64) -> Point {
     best.1
 }
 
-impl Design {
-    pub fn new(
-        tiling: &Tiling,
-        scale: f64,
-        [w, h]: [f64; 2],
-        frame: f64,
-        kerf: f64,
-        bridge: f64,
-    ) -> Result<Self, LaserError> {
+/// A patch of the tiling around its centre at one scale, 2-coloured, with the turn that makes its chains run up.
+struct Layout {
+    period: Vec<(TileKind, Polygon)>,
+    /// Centre of the period's box (tiling coordinates after scale).
+    centre: Point,
+    patch: Patch,
+    colour: Vec<Option<bool>>,
+    /// Vertices of this colour bridge solids.
+    solid_colour: bool,
+    /// The turn (radians) that makes the solid chains run up the sheet.
+    angle: f64,
+}
+
+impl Layout {
+    /// Every tile within `radius` of the period's centre (plus its vertices a period further out).
+    fn new(tiling: &Tiling, scale: f64, radius: f64) -> Result<Self, LaserError> {
         let s = DAffine2::from_scale(Point::splat(scale));
         let period: Vec<(TileKind, Polygon)> =
             tiling.period_polygons().into_iter().map(|(k, p)| (k, p.transformed(s))).collect();
@@ -119,7 +148,6 @@ impl Design {
         let period_box = period.iter().fold(dualtile_geom::BoundingBox::EMPTY, |bb, (_, p)| bb.union(p.bbox()));
         let centre = period_box.center();
         let extent = period_box.diagonal();
-        let radius = 0.5 * w.hypot(h) + 2.0 * extent;
         // Smallest stretch of the lattice map, to bound the indices that reach `radius`.
         let (aa, bb, ab) = (a.dot(a), b.dot(b), a.dot(b));
         let tr = aa + bb;
@@ -182,8 +210,60 @@ impl Design {
             let c = patch.corner_centre(start);
             return Err(LaserError::NotCheckerboard { x: c.x, y: c.y, why: "no chain of solid tiles runs through it" });
         };
-        // Turn the chains to run up the sheet, the pattern's centre on the sheet's.
         let angle = std::f64::consts::FRAC_PI_2 - direction.y.atan2(direction.x);
+        Ok(Self { period, centre, patch, colour, solid_colour, angle })
+    }
+}
+
+/// The diagonal of one period's bounding box at scale 1.
+fn period_extent(tiling: &Tiling) -> f64 {
+    let b = tiling.period_polygons().iter().fold(dualtile_geom::BoundingBox::EMPTY, |bb, (_, p)| bb.union(p.bbox()));
+    b.diagonal()
+}
+
+/// The scale for [`crate::LaserOptions::scale`] at which about `n` solid tiles of `tiling` have their centroid on
+/// a `w`×`h` mm sheet, placed as [`crate::LaserJob::plan`] places it; with the count at that scale.
+pub fn scale_for_tiles(tiling: &Tiling, [w, h]: [f64; 2], n: usize) -> Result<(f64, usize), LaserError> {
+    if !(1..=MAX_TILES).contains(&n) {
+        return Err(LaserError::BadOption { field: "tiles", expected: format!("1 to {MAX_TILES}"), got: n as f64 });
+    }
+    for (field, v) in [("sheet width", w), ("sheet height", h)] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(LaserError::BadOption { field, expected: "a positive number of mm".into(), got: v });
+        }
+    }
+    // The turn does not depend on the scale: a few periods around the centre find it.
+    let probe = Layout::new(tiling, 1.0, 3.0 * period_extent(tiling))?;
+    let sites: Vec<Point> =
+        probe.period.iter().filter(|(k, _)| *k == TileKind::Solid).map(|(_, p)| p.centroid()).collect();
+    let sheet = Region::from_polygon(&rect(Point::ZERO, Point::new(w, h)));
+    let placement = |s: f64| {
+        DAffine2::from_translation(Point::new(w, h) * 0.5)
+            * DAffine2::from_angle(probe.angle)
+            * DAffine2::from_translation(-probe.centre * s)
+            * DAffine2::from_scale(Point::splat(s))
+    };
+    dualtile_geom::scale_for_count(tiling.lattice(), &sites, &sheet, n, placement).ok_or(LaserError::NotCheckerboard {
+        x: 0.0,
+        y: 0.0,
+        why: "the tiling has no solid tiles or a degenerate lattice",
+    })
+}
+
+impl Design {
+    pub fn new(
+        tiling: &Tiling,
+        scale: f64,
+        [w, h]: [f64; 2],
+        frame: f64,
+        kerf: f64,
+        bridge: f64,
+        border: BorderIslands,
+    ) -> Result<Self, LaserError> {
+        let s = DAffine2::from_scale(Point::splat(scale));
+        let radius = 0.5 * w.hypot(h) + 2.0 * period_extent(tiling) * scale;
+        let Layout { period, centre, patch, colour, solid_colour, angle } = Layout::new(tiling, scale, radius)?;
+        // Turn the chains to run up the sheet, the pattern's centre on the sheet's.
         let placement = DAffine2::from_translation(Point::new(w, h) * 0.5)
             * DAffine2::from_angle(angle)
             * DAffine2::from_translation(-centre);
@@ -203,8 +283,9 @@ impl Design {
         }
 
         let sheet = Region::from_polygon(&rect(Point::ZERO, Point::new(w, h)));
-        // Tiles within `margin` of a frame join that frame whole, so every chain
-        // meets its frame with a whole tile and no bridge reaches into a frame.
+        // Solid border islands: tiles within `margin` of a frame join that frame whole, so every chain
+        // meets its frame with a whole tile and no bridge reaches into a frame. Clipped: every tile keeps its
+        // kind and the frames cut it; see `clean_near_frames` for what is then too thin to keep.
         let margin = 2.0 * bridge + 2.0 * kerf + 0.5;
         let solid_frames = [
             (Point::ZERO, Point::new(w, frame)),
@@ -230,6 +311,8 @@ impl Design {
                 let bbox = poly.bbox();
                 if !bbox.overlaps(&sheet_box) {
                     None
+                } else if border == BorderIslands::Clip {
+                    Some(tile.kind)
                 } else if solid_frames.iter().any(|&f| near(pts, f)) {
                     Some(TileKind::Solid)
                 } else if near(pts, hollow_frame) {
@@ -290,16 +373,32 @@ impl Design {
             .difference(&top)
             .intersection(&sheet);
 
+        let interior = rect(Point::splat(frame), Point::new(w - frame, h - frame));
+        let grow = Join::Round { max_error_mm: BRIDGE_ARC_ERROR_MM };
+        if border == BorderIslands::Clip {
+            let band = sheet.difference(&Region::from_polygon(&interior).offset(-FRAME_BAND_BRIDGES * bridge, grow));
+            solid = clean_near_frames(&solid, &sheet, &band, bridge, kerf);
+        }
+
         // Crumbs: a solid part cut off from the solid frame goes to the hollow
         // piece; a hollow part the kerf cuts off from the hollow frame is
-        // merged into the solid piece (it is too thin to keep anyway).
+        // merged into the solid piece (it is too thin to keep anyway). With
+        // clipped borders these are also the tiles the frames cut loose.
         let solid_anchor = Point::new(w / 2.0, frame / 2.0);
         let hollow_anchor = Point::new(w / 2.0, h - frame / 2.0);
+        let near_frame = |part: &dualtile_geom::PolygonWithHoles| {
+            let b = part.outer.bbox();
+            let m = frame + FRAME_BAND_BRIDGES * bridge;
+            b.min.x < m || b.min.y < m || b.max.x > w - m || b.max.y > h - m
+        };
         let mut merged_scraps = 0;
+        let mut dropped_at_frames = 0;
         let designed = solid.clone();
-        solid.parts.retain(|p| p.contains(solid_anchor));
+        let (keep, loose): (Vec<_>, Vec<_>) =
+            std::mem::take(&mut solid.parts).into_iter().partition(|p| p.contains(solid_anchor));
+        solid.parts = keep;
+        dropped_at_frames += loose.iter().filter(|p| border == BorderIslands::Clip && near_frame(p)).count();
         let mut hollow;
-        let grow = Join::Round { max_error_mm: BRIDGE_ARC_ERROR_MM };
         loop {
             let kerfed = if kerf > 0.0 { solid.offset(kerf, grow).intersection(&sheet) } else { solid.clone() };
             hollow = sheet.difference(&kerfed);
@@ -309,10 +408,21 @@ impl Design {
             if crumbs.is_empty() {
                 break;
             }
-            merged_scraps += crumbs.len();
+            let at_frames = crumbs.iter().filter(|p| border == BorderIslands::Clip && near_frame(p)).count();
+            dropped_at_frames += at_frames;
+            merged_scraps += crumbs.len() - at_frames;
             let crumbs = Region { parts: crumbs }.offset(1.5 * kerf.max(0.01), grow).intersection(&sheet);
             solid = solid.union(&crumbs);
         }
+        // A bridge is one where its vertex ended up in its kind's piece, inside the frames.
+        let bridges = bridges
+            .into_iter()
+            .filter(|b| {
+                let at = Point::new(b.at[0], b.at[1]);
+                let piece = if b.joins == PieceKind::Solid { &solid } else { &hollow };
+                interior.contains(at) && piece.contains(at)
+            })
+            .collect();
         Ok(Self {
             placement: placement * s,
             solid_actual: solid.clone(),
@@ -320,6 +430,7 @@ impl Design {
             hollow_actual: hollow,
             bridges,
             merged_scraps,
+            dropped_at_frames,
             designed,
         })
     }

@@ -32,7 +32,8 @@ use dualtile_profiles::{LaserCutter, OperationColors, Sheet};
 use dualtile_tiling::{TileKind, Tiling};
 use serde::Serialize;
 
-pub use design::Bridge;
+pub use design::{Bridge, scale_for_tiles};
+pub use dualtile_pattern::BorderIslands;
 pub use paths::{CutPath, Operation};
 
 /// Solid piece in the preview: the tiling previews' teal.
@@ -53,8 +54,13 @@ pub struct LaserOptions {
     pub bridge_width_mm: Option<f64>,
     /// Width of each frame strip along the sheet edges (mm). Default 8 mm.
     pub frame_mm: f64,
-    /// Scale applied to the tiling before it is laid on the sheet. Default 1.
+    /// Scale applied to the tiling before it is laid on the sheet. Default 1
+    /// ([`scale_for_tiles`] finds one for a tile count).
     pub scale: f64,
+    /// Tiles the frames cut: clipped by the frames (default; a clipped tile
+    /// stays joined to its piece through its own bridges, or changes sides),
+    /// or joined whole to the frame they reach.
+    pub border_islands: BorderIslands,
     /// Operation colours in cut.svg; `None` takes the cutter profile's.
     pub colors: Option<OperationColors>,
     /// Stroke width of the paths in cut.svg (mm): a hairline. Default 0.025 mm
@@ -73,6 +79,7 @@ impl Default for LaserOptions {
             bridge_width_mm: None,
             frame_mm: 8.0,
             scale: 1.0,
+            border_islands: BorderIslands::Clip,
             colors: None,
             hairline_mm: 0.025,
             cancel: dualtile_cancel::Cancel::never(),
@@ -104,6 +111,11 @@ impl LaserOptions {
     #[must_use]
     pub fn with_scale(mut self, scale: f64) -> Self {
         self.scale = scale;
+        self
+    }
+    #[must_use]
+    pub fn with_border_islands(mut self, border_islands: BorderIslands) -> Self {
+        self.border_islands = border_islands;
         self
     }
 }
@@ -157,6 +169,8 @@ pub struct LaserJob {
     pub hairline_mm: f64,
     /// Hollow crumbs too thin to survive the kerf, merged into the solid piece.
     pub merged_scraps: usize,
+    /// Clipped tiles (or parts) at the frames that were cut loose or too thin, given to the other piece.
+    pub dropped_at_frames: usize,
     pub cut_length_mm: f64,
     pub travel_length_mm: f64,
     pub estimated_time_s: f64,
@@ -207,7 +221,7 @@ impl LaserJob {
         let frame = options.frame_mm.max(bridge);
         let cancelled = |_| LaserError::Cancelled;
         options.cancel.check().map_err(cancelled)?;
-        let layout = design::Design::new(tiling, options.scale, [w, h], frame, kerf, bridge)?;
+        let layout = design::Design::new(tiling, options.scale, [w, h], frame, kerf, bridge, options.border_islands)?;
         options.cancel.check().map_err(cancelled)?;
         let paths = paths::cut_paths(&layout.solid_nominal, [w, h], kerf);
         options.cancel.check().map_err(cancelled)?;
@@ -233,6 +247,7 @@ impl LaserJob {
             colors: options.colors.clone().unwrap_or_else(|| cutter.colors.clone()),
             hairline_mm: options.hairline_mm,
             merged_scraps: layout.merged_scraps,
+            dropped_at_frames: layout.dropped_at_frames,
             cut_length_mm,
             travel_length_mm,
             estimated_time_s,

@@ -32,6 +32,8 @@ pub struct LaserReport {
     pub estimated_time_s: f64,
     /// Hollow crumbs narrower than the kerf, merged into the solid piece.
     pub merged_scraps: usize,
+    /// Parts of tiles clipped by the frames that were cut loose or thinner than a bridge, given to the other piece.
+    pub dropped_at_frames: usize,
     /// The affine map from tiling.json coordinates to sheet mm, as [[a, b, tx], [c, d, ty]]
     /// (x' = a·x + b·y + tx): what a check needs to find each tile on the sheet.
     pub placement: [[f64; 3]; 2],
@@ -79,6 +81,7 @@ impl LaserReport {
             travel_length_mm: round(job.travel_length_mm),
             estimated_time_s: round(job.estimated_time_s),
             merged_scraps: job.merged_scraps,
+            dropped_at_frames: job.dropped_at_frames,
             placement: [[m.x_axis.x, m.y_axis.x, t.x], [m.x_axis.y, m.y_axis.y, t.y]],
         }
     }

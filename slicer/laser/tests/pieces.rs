@@ -6,7 +6,7 @@ mod common;
 
 use common::raster::{Pieces, components, read_dxf};
 use dualtile_geom::Point;
-use dualtile_laser::LaserOptions;
+use dualtile_laser::{BorderIslands, LaserOptions};
 use dualtile_tiling::TileKind;
 
 struct Case {
@@ -186,4 +186,88 @@ fn every_pair_two_pieces() {
             check(&Case { pair, material, scale: 0.45, sheet: [240.0, 180.0], kerf, travel: false }, 25.0);
         }
     }
+}
+
+/// Tiles of `kind` that cross the frames' inner edge of `frames` (the solid U or the hollow top), each with a point
+/// of it inside the frames and at least `clear` mm from every cut in the raster, if it has one.
+fn crossing_samples(
+    tiles: &[(TileKind, dualtile_geom::Polygon)],
+    kind: TileKind,
+    [w, h]: [f64; 2],
+    frame: f64,
+    pieces: &Pieces,
+    clear: f64,
+) -> Vec<Option<Point>> {
+    let clearance = pieces.clearance();
+    let inside = |p: Point| p.x > frame && p.x < w - frame && p.y > frame && p.y < h - frame;
+    let mut out = Vec::new();
+    for (k, poly) in tiles {
+        let b = poly.bbox();
+        let crosses = match kind {
+            TileKind::Hollow => b.min.x < frame || b.max.x > w - frame || b.min.y < frame,
+            TileKind::Solid => b.max.y > h - frame,
+        };
+        if *k != kind || !crosses || !(b.max.x > frame && b.min.x < w - frame && b.max.y > frame && b.min.y < h - frame)
+        {
+            continue;
+        }
+        let mut best: Option<(f64, Point)> = None;
+        let mut y = b.min.y;
+        while y < b.max.y {
+            let mut x = b.min.x;
+            while x < b.max.x {
+                let p = Point::new(x, y);
+                if inside(p) && poly.contains(p) {
+                    if let Some(i) = pieces.pixel(p, h) {
+                        if best.is_none_or(|(c, _)| clearance[i] > c) {
+                            best = Some((clearance[i], p));
+                        }
+                    }
+                }
+                x += 0.25;
+            }
+            y += 0.25;
+        }
+        out.push(best.filter(|&(c, _)| c >= clear * pieces.px_per_mm).map(|(_, p)| p));
+    }
+    out
+}
+
+#[test]
+fn clipped_tiles_run_to_the_frames_and_the_sheet_stays_two_pieces() {
+    let tiling = common::tiling("camel-dog");
+    let [w, h] = [170.0, 130.0];
+    let px_per_mm = 10.0;
+    let mut kept = Vec::new();
+    for border in [BorderIslands::Clip, BorderIslands::Solid] {
+        let options = LaserOptions::default().with_scale(0.4).with_sheet(w, h).with_border_islands(border);
+        let job = common::plan(&tiling, "plywood-3mm", &options).expect("plans");
+        let dir = tempfile::tempdir().unwrap();
+        job.write(dir.path()).unwrap();
+        let report: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.path().join("laser.json")).unwrap()).unwrap();
+        let (kerf, bridge) = (report["kerf_mm"].as_f64().unwrap(), report["bridge_width_mm"].as_f64().unwrap());
+        let (_, paths) = read_dxf(&dir.path().join("cut.dxf"));
+        let pieces = Pieces::cut(w, h, kerf, &paths, px_per_mm);
+        let frame = options.frame_mm;
+        let solid = pieces.label_at(Point::new(w / 2.0, frame / 2.0), h);
+        let hollow = pieces.label_at(Point::new(w / 2.0, h - frame / 2.0), h);
+        let speck = (0.1 * px_per_mm).powi(2).ceil() as usize;
+        assert_eq!(pieces.sizes.iter().filter(|&&s| s > speck).count(), 2, "{border:?}: {:?}", pieces.sizes);
+        assert!(solid != 0 && hollow != 0 && solid != hollow);
+        let reported = report["min_bridge_width_mm"].as_f64().unwrap();
+        assert!(reported >= bridge - 1e-3, "{border:?}: narrowest bridge {reported} < {bridge}");
+
+        let (tiles, _) = common::placed_tiles(&tiling, common::placement(&report), w, h);
+        // A tile the frames cut keeps its kind where a bridge-wide disc still fits inside the frames.
+        let mut in_own = 0;
+        for (kind, label) in [(TileKind::Hollow, hollow), (TileKind::Solid, solid)] {
+            let samples = crossing_samples(&tiles, kind, [w, h], frame, &pieces, bridge / 2.0);
+            in_own += samples.iter().flatten().filter(|&&p| pieces.label_at(p, h) == label).count();
+        }
+        kept.push(in_own);
+    }
+    let [clip, solid] = kept[..] else { unreachable!() };
+    assert_eq!(solid, 0, "solid border islands join their frame whole");
+    assert!(clip >= 6, "clipped, the pattern runs into the frames: {clip} tiles kept their kind there");
 }

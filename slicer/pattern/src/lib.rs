@@ -16,7 +16,10 @@ mod width;
 
 pub use connectors::{Connector, LOCAL_REACH_WIDTHS, Pattern, PatternError, PatternOptions, fabricate};
 pub use extrude::{ExtrudeError, extrude};
-pub use panel::{Outline, Panel, PanelError, PanelOptions, PanelSummary, panel};
+pub use panel::{
+    BorderIslands, DEFAULT_SOLID_TILES, MAX_TILES, Outline, Panel, PanelError, PanelOptions, PanelSummary, panel,
+    scale_for_tiles,
+};
 pub use width::connector_width_for;
 
 /// Every tolerance this crate states, in one place.

@@ -1,25 +1,49 @@
 //! Flat panels (window blinds, light panels, halftone plates): a pattern
 //! clipped to an outline with a solid border and extruded.
 //!
-//! Hollow islands the border would cut are **dropped**: they stay solid. An
-//! island is cut through only when it lies wholly inside the outline shrunk by
-//! the border, so the border is at least `border_mm` wide everywhere and no
-//! through-hole is ever open to the edge or thinner than the border there.
+//! Islands wholly inside the *inner outline* (the outline shrunk by the
+//! border) are cut through as they are. An island the border cuts is, by
+//! default ([`BorderIslands::Clip`]), clipped to the inner outline so the
+//! pattern runs up to the frame; [`BorderIslands::Solid`] leaves it solid.
+//!
+//! What clipping guarantees, and why. Every hole lies inside the inner outline,
+//! so the frame is at least `border_mm` wide. Clipping only takes area away
+//! from an island, so pieces of *different* islands stay at least the
+//! pattern's connector width `w` apart. Two things are new: a clipped piece can
+//! be thinner than the machine makes (a sliver where an island grazes the inner
+//! outline), and one island can fall into several pieces with a strip of
+//! material between them that was a tongue of solid before and now joins the
+//! frame, a bridge possibly thinner than `w`. So each clipped island is
+//! 1. opened by half the profile's minimum feature `f` (shrunk, then grown back):
+//!    what is left is the union of the discs of diameter `f` that fit, so every
+//!    piece and every part of it is at least `f` across;
+//! 2. separated as the connectors are (see the crate's connector construction):
+//!    from each piece, the points within `w/2` of the material *and* within `w`
+//!    of another piece of the same island are taken away, which leaves the
+//!    pieces at least `w` apart for the same reason the connectors do;
+//! 3. rid of crumbs: pieces smaller than a `w × w` square stay solid.
+//!
+//! Steps 1–2 repeat until the pieces no longer change (separation can leave a
+//! new thin part for the opening); a pair of pieces still closer than `w` after
+//! that keeps only the larger one. An island with no piece left is dropped.
 use std::path::Path;
 
 use dualtile_geom::raster::{Raster, RasterError};
 use dualtile_geom::svg::{Style, SvgDocument};
 use dualtile_geom::tolerance::AREA_EPS_MM2;
-use dualtile_geom::{BoundingBox, Join, Point, Polygon, Region};
+use dualtile_geom::{BoundingBox, DAffine2, Join, Point, Polygon, Region};
 use dualtile_mesh::Mesh;
 use dualtile_profiles::Printer;
 use dualtile_tiling::output::{HOLLOW_RGBA, SOLID_RGBA};
+use dualtile_tiling::{TileKind, Tiling};
 use serde::Serialize;
 
 use crate::Pattern;
 use crate::connectors::disc;
 use crate::extrude::{ExtrudeError, extrude};
+use crate::gap::boundary_distance_below;
 use crate::preview::hex;
+use crate::tolerance::GAP_TOLERANCE_MM;
 
 /// How far an elliptic outline's chords may stray from the true curve.
 const OUTLINE_ERROR_MM: f64 = 0.01;
@@ -34,6 +58,24 @@ pub enum Outline {
     /// The ellipse inscribed in `width_mm × height_mm`: a circle when they are equal.
     Circle,
 }
+
+/// What happens to a hollow island the panel's border cuts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "lowercase")]
+pub enum BorderIslands {
+    /// Clipped to the inner outline, so the pattern runs to the frame; only
+    /// pieces that break the minimum feature or the connector width stay solid.
+    #[default]
+    Clip,
+    /// Left solid whole: only islands wholly inside the inner outline are cut.
+    Solid,
+}
+
+/// How many solid tiles a panel or sheet aims for when neither a scale nor a
+/// tile count is given: a pattern a person would choose, with each shape still
+/// large enough to read.
+pub const DEFAULT_SOLID_TILES: usize = 16;
 
 /// Options of [`panel`].
 #[derive(Debug, Clone, PartialEq)]
@@ -50,6 +92,11 @@ pub struct PanelOptions {
     /// Where the pattern sits: this point of the pattern's plane goes to the
     /// outline's centre (default: the centroid of the period's first solid tile).
     pub pattern_centre: Option<Point>,
+    /// Islands the border cuts: clipped (default) or left solid.
+    pub border_islands: BorderIslands,
+    /// The narrowest hole the machine makes, mm (default 0.9, the shipped FDM
+    /// profiles' `min_feature_mm`; [`PanelOptions::for_profile`] takes the profile's).
+    pub min_feature_mm: f64,
 }
 
 impl Default for PanelOptions {
@@ -61,6 +108,8 @@ impl Default for PanelOptions {
             thickness_mm: 1.2,
             border_mm: 5.0,
             pattern_centre: None,
+            border_islands: BorderIslands::Clip,
+            min_feature_mm: 0.9,
         }
     }
 }
@@ -71,10 +120,11 @@ impl PanelOptions {
         Self { outline, width_mm, height_mm, ..Self::default() }
     }
 
-    /// The machine's wall thickness as the panel thickness.
+    /// The machine's wall thickness as the panel thickness, its minimum feature as the narrowest hole.
     #[must_use]
     pub fn for_profile(mut self, printer: &Printer) -> Self {
         self.thickness_mm = printer.fabrication().wall_thickness_mm;
+        self.min_feature_mm = printer.fabrication().min_feature_mm;
         self
     }
 }
@@ -85,8 +135,8 @@ pub enum PanelError {
     #[error("{field}: {message}")]
     Field { field: &'static str, message: String },
     #[error(
-        "no hollow island fits wholly inside the {width_mm}×{height_mm} mm outline within its {border_mm} mm border; \
-         make the panel larger or the border narrower"
+        "no hole fits inside the {width_mm}×{height_mm} mm outline within its {border_mm} mm border; \
+         make the panel larger, the pattern smaller or the border narrower"
     )]
     NoHoles { width_mm: f64, height_mm: f64, border_mm: f64 },
     #[error("the panel came out in {0} pieces instead of one")]
@@ -108,13 +158,16 @@ pub struct Panel {
     pub outline: Polygon,
     /// The solid: the outline minus the holes, one part.
     pub solid: Region,
-    /// The hollow islands cut through.
+    /// The through-holes: islands inside the inner outline, then the pieces of clipped ones.
     pub holes: Vec<Polygon>,
-    /// Islands the border would have cut, left solid.
+    /// Islands the border cuts that were clipped and kept (as one or more holes).
+    pub clipped: usize,
+    /// Islands the border cuts that were left solid.
     pub dropped: usize,
     pub thickness_mm: f64,
     pub mesh: Mesh,
     pub outline_kind: Outline,
+    pub border_islands: BorderIslands,
     /// The pattern's connector sites that fell inside the solid, in panel
     /// coordinates (the FEM stage's connectors, see [`Panel::mid_surface`]).
     pub connectors: Vec<Point>,
@@ -128,6 +181,8 @@ pub struct PanelSummary {
     pub height_mm: f64,
     pub thickness_mm: f64,
     pub holes: usize,
+    pub border_islands: BorderIslands,
+    pub clipped_islands: usize,
     pub dropped_islands: usize,
     pub solid_area_mm2: f64,
     pub volume_mm3: f64,
@@ -146,6 +201,7 @@ fn validate(options: &PanelOptions, pattern: &Pattern) -> Result<(), PanelError>
     positive("height_mm", options.height_mm)?;
     positive("thickness_mm", options.thickness_mm)?;
     positive("border_mm", options.border_mm)?;
+    positive("min_feature_mm", options.min_feature_mm)?;
     let largest = options.width_mm.max(options.height_mm);
     if largest > 2.0 * dualtile_geom::tolerance::MAX_COORDINATE_MM / 4.0 {
         return Err(field("width_mm", format!("{largest} mm is beyond the supported size")));
@@ -188,6 +244,33 @@ fn outline_polygon(kind: Outline, size: Point) -> Polygon {
     }
 }
 
+/// Most solid tiles a tile count may ask for (the laser's and the shell's guard too).
+pub const MAX_TILES: usize = 20_000;
+
+/// The scale for [`crate::PatternOptions::scale`] at which about `n` solid tiles of `tiling` have their centroid
+/// inside the outline of `options`, the pattern placed as [`panel`] places it; with the count at that scale.
+/// See [`dualtile_geom::scale_for_count`] for how the scale is found.
+pub fn scale_for_tiles(tiling: &Tiling, options: &PanelOptions, n: usize) -> Result<(f64, usize), PanelError> {
+    if !(1..=MAX_TILES).contains(&n) {
+        return Err(field("tiles", format!("must be 1 to {MAX_TILES}, got {n}")));
+    }
+    let size = Point::new(options.width_mm, options.height_mm);
+    if !(size.is_finite() && size.min_element() > 0.0) {
+        return Err(field("width_mm", format!("the outline {}×{} mm has no area", size.x, size.y)));
+    }
+    let solids: Vec<Polygon> =
+        tiling.period_polygons().into_iter().filter(|(k, _)| *k == TileKind::Solid).map(|(_, p)| p).collect();
+    let sites: Vec<Point> = solids.iter().map(Polygon::centroid).collect();
+    let anchor = sites.first().copied().unwrap_or(Point::ZERO);
+    let outline = Region::from_polygon(&outline_polygon(options.outline, size));
+    let placement = |s: f64| {
+        let centre = options.pattern_centre.unwrap_or(anchor * s);
+        DAffine2::from_translation(size / 2.0 - centre) * DAffine2::from_scale(Point::splat(s))
+    };
+    dualtile_geom::scale_for_count(tiling.lattice(), &sites, &outline, n, placement)
+        .ok_or_else(|| field("tiles", "the tiling has no solid tiles or a degenerate lattice".to_owned()))
+}
+
 /// Clips `pattern` to the outline, keeps a solid border and extrudes the result.
 pub fn panel(pattern: &Pattern, options: &PanelOptions) -> Result<Panel, PanelError> {
     validate(options, pattern)?;
@@ -201,15 +284,28 @@ pub fn panel(pattern: &Pattern, options: &PanelOptions) -> Result<Panel, PanelEr
     let inner = outline_region.offset(-options.border_mm, Join::Miter { min_angle_rad: 0.1 });
     let window = BoundingBox { min: -shift, max: size - shift };
     let mut holes = Vec::new();
-    let mut dropped = 0;
+    let mut clipped_pieces = Vec::new();
+    let (mut clipped, mut dropped) = (0, 0);
+    let width = pattern.min_connector_width_mm();
     for island in pattern.hollows_within(window) {
         let placed = island.translated(shift);
-        if Region::from_polygon(&placed).difference(&inner).area() <= AREA_EPS_MM2 {
+        let region = Region::from_polygon(&placed);
+        if region.difference(&inner).area() <= AREA_EPS_MM2 {
             holes.push(placed);
-        } else if Region::from_polygon(&placed).intersection(&outline_region).area() > AREA_EPS_MM2 {
-            dropped += 1;
+        } else if region.intersection(&outline_region).area() > AREA_EPS_MM2 {
+            let pieces = match options.border_islands {
+                BorderIslands::Clip => clip_island(&region, &inner, width, options.min_feature_mm),
+                BorderIslands::Solid => Vec::new(),
+            };
+            if pieces.is_empty() {
+                dropped += 1;
+            } else {
+                clipped += 1;
+                clipped_pieces.extend(pieces);
+            }
         }
     }
+    holes.extend(clipped_pieces);
     if holes.is_empty() {
         return Err(PanelError::NoHoles {
             width_mm: options.width_mm,
@@ -234,11 +330,100 @@ pub fn panel(pattern: &Pattern, options: &PanelOptions) -> Result<Panel, PanelEr
         outline,
         solid,
         holes,
+        clipped,
         dropped,
         thickness_mm: options.thickness_mm,
         mesh,
         outline_kind: options.outline,
+        border_islands: options.border_islands,
     })
+}
+
+/// A ring that touches itself at a vertex (the booleans' output where an opening pinches a piece to a point) as
+/// the simple counter-clockwise loops it is made of; clockwise loops (material it would enclose) are left out, so
+/// the loops are filled. Touching loops are then closer than any connector and the caller keeps the larger.
+fn split_at_repeats(ring: &Polygon) -> Vec<Polygon> {
+    let key = |p: Point| (p.x.to_bits(), p.y.to_bits());
+    let mut seen = std::collections::HashMap::new();
+    let mut stack: Vec<Point> = Vec::with_capacity(ring.len());
+    let mut loops = Vec::new();
+    for &p in ring.points() {
+        if let Some(&k) = seen.get(&key(p)) {
+            let tail: Vec<Point> = stack.drain(k + 1..).collect();
+            for q in &tail {
+                seen.remove(&key(*q));
+            }
+            let mut points = vec![p];
+            points.extend(tail);
+            loops.push(points);
+        } else {
+            seen.insert(key(p), stack.len());
+            stack.push(p);
+        }
+    }
+    loops.push(stack);
+    loops
+        .into_iter()
+        .filter(|points| points.len() >= 3)
+        .map(Polygon::from_points_unchecked)
+        .filter(|p| p.signed_area() > 0.0)
+        .collect()
+}
+
+/// The holes an island cut by the border leaves inside `inner`, each at least `min_feature` across and at least
+/// `width` from the others (see the module docs for the three steps and why they hold). Empty when nothing that
+/// wide is left.
+fn clip_island(island: &Region, inner: &Region, width: f64, min_feature: f64) -> Vec<Polygon> {
+    let join = Join::default();
+    let mut pieces = island.intersection(inner);
+    // Separation can leave a new thin part, and the opening can split a piece again; a few rounds settle it.
+    for _ in 0..4 {
+        let opened = pieces.offset(-min_feature / 2.0, join).offset(min_feature / 2.0, join).intersection(&pieces);
+        let parts: Vec<Region> = opened
+            .parts
+            .into_iter()
+            .map(|p| Region::from_polygon(&p.outer))
+            .filter(|p| p.area() >= width * width)
+            .collect();
+        let separated: Vec<Region> = if parts.len() < 2 {
+            parts
+        } else {
+            (0..parts.len())
+                .map(|i| {
+                    let others: Vec<Region> =
+                        parts.iter().enumerate().filter(|&(j, _)| j != i).map(|(_, p)| p.clone()).collect();
+                    let others = others.iter().fold(Region::empty(), |acc, o| acc.union(o));
+                    let part = &parts[i];
+                    part.offset(-width / 2.0, join).union(&part.difference(&others.offset(width, join)))
+                })
+                .collect()
+        };
+        let next = separated.iter().fold(Region::empty(), |acc, p| acc.union(p));
+        let settled = next.parts.len() == pieces.parts.len() && next.xor(&pieces).area() <= AREA_EPS_MM2;
+        pieces = next;
+        if settled {
+            break;
+        }
+    }
+    let mut candidates: Vec<Polygon> = pieces
+        .parts
+        .into_iter()
+        .flat_map(|p| split_at_repeats(&p.outer))
+        .filter(|p| {
+            p.area() >= width * width
+                && p.is_simple()
+                && !Region::from_polygon(p).offset(-min_feature / 2.0, join).is_empty()
+        })
+        .collect();
+    candidates.sort_by(|a, b| b.area().total_cmp(&a.area()));
+    let cutoff = width - GAP_TOLERANCE_MM;
+    let mut kept: Vec<Polygon> = Vec::new();
+    for piece in candidates {
+        if kept.iter().all(|k| boundary_distance_below(k, &piece, cutoff).is_none()) {
+            kept.push(piece);
+        }
+    }
+    kept
 }
 
 /// Largest preview side in pixels.
@@ -256,6 +441,8 @@ impl Panel {
             height_mm: self.size().y,
             thickness_mm: self.thickness_mm,
             holes: self.holes.len(),
+            border_islands: self.border_islands,
+            clipped_islands: self.clipped,
             dropped_islands: self.dropped,
             solid_area_mm2: self.solid.area(),
             volume_mm3: self.mesh.volume(),

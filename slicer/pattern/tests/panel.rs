@@ -7,11 +7,19 @@ use std::path::Path;
 use common::tiling;
 use dualtile_geom::{BoundingBox, Join, Point, Polygon, Region};
 use dualtile_mesh::{Mesh, Vec3};
-use dualtile_pattern::{Outline, Panel, PanelError, PanelOptions, Pattern, PatternOptions, fabricate, panel};
+use dualtile_pattern::{
+    BorderIslands, Outline, Panel, PanelError, PanelOptions, Pattern, PatternOptions, fabricate, panel, scale_for_tiles,
+};
 use dualtile_tiling::Rule;
 
 fn pattern(primary: &str, secondary: &str, rule: Rule) -> Pattern {
     fabricate(&tiling(primary, secondary, rule), &PatternOptions::with_width(1.5)).unwrap()
+}
+
+fn scaled_pattern(t: &dualtile_tiling::Tiling, scale: f64) -> Pattern {
+    let mut options = PatternOptions::with_width(1.5);
+    options.scale = scale;
+    fabricate(t, &options).unwrap()
 }
 
 /// Topology of a triangle soup, computed here from scratch.
@@ -128,7 +136,8 @@ fn check_written(p: &Panel, expected_holes: usize, dir: &Path) {
 #[test]
 fn swan_and_lily_rectangle_is_one_closed_body_with_a_hole_per_inner_island() {
     let pattern = pattern("swan", "lily", Rule::Flip1);
-    let options = PanelOptions::sized(Outline::Rect, 260.0, 200.0);
+    let mut options = PanelOptions::sized(Outline::Rect, 260.0, 200.0);
+    options.border_islands = BorderIslands::Solid;
     let p = panel(&pattern, &options).unwrap();
     let inside = islands_inside(&pattern, &options, &p.outline);
     assert!(inside >= 2, "{inside} islands inside");
@@ -144,6 +153,7 @@ fn a_circle_of_camels_and_dogs_too() {
     let mut options = PanelOptions::sized(Outline::Circle, 240.0, 240.0);
     options.thickness_mm = 2.0;
     options.border_mm = 3.0;
+    options.border_islands = BorderIslands::Solid;
     let p = panel(&pattern, &options).unwrap();
     let inside = islands_inside(&pattern, &options, &p.outline);
     assert_eq!(p.holes.len(), inside);
@@ -168,8 +178,160 @@ fn bad_sizes_are_errors_that_name_the_field() {
     assert!(err(&o).starts_with("border_mm:") && err(&o).contains("leaves nothing"), "{}", err(&o));
     o.border_mm = 0.5;
     assert!(err(&o).contains("narrower than the pattern's"), "{}", err(&o));
-    let tiny = PanelOptions::sized(Outline::Rect, 20.0, 20.0);
+    let mut tiny = PanelOptions::sized(Outline::Rect, 20.0, 20.0);
+    tiny.border_islands = BorderIslands::Solid;
     assert!(matches!(panel(&pattern, &tiny).unwrap_err(), PanelError::NoHoles { .. }));
+    o.border_mm = 5.0;
+    o.min_feature_mm = 0.0;
+    assert!(err(&o).starts_with("min_feature_mm:"), "{}", err(&o));
+    let t = tiling("swan", "lily", Rule::Flip1);
+    let e = scale_for_tiles(&t, &PanelOptions::default(), 0).unwrap_err().to_string();
+    assert!(e.starts_with("tiles:"), "{e}");
+}
+
+/// Distance from a point to a ring's edges.
+fn ring_distance(ring: &Polygon, p: Point) -> f64 {
+    ring.edges()
+        .map(|(a, b)| {
+            let ab = b - a;
+            let t =
+                if ab.length_squared() > 0.0 { ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
+            p.distance(a + ab * t)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Checks a clipped panel against what clipping promises, measured here: every hole inside the inner outline
+/// (so the frame is the border wide), every hole at least the connector width from every other (brute-force
+/// segment distance), and every hole that is not a whole island of the pattern at least the minimum feature
+/// across: opening it by that feature gives it back (to chord error), so no part of it is thinner.
+fn check_clipped(pattern: &Pattern, options: &PanelOptions, p: &Panel) {
+    let inner = Region::from_polygon(&p.outline).offset(-options.border_mm, Join::Miter { min_angle_rad: 0.1 });
+    let width = pattern.min_connector_width_mm();
+    let f = options.min_feature_mm;
+    let whole = islands_inside(pattern, options, &p.outline);
+    assert!(p.clipped > 0, "the border cuts islands and some are kept");
+    assert!(
+        p.holes.len() >= whole + p.clipped,
+        "{} holes for {whole} whole and {} clipped islands",
+        p.holes.len(),
+        p.clipped
+    );
+    for (i, hole) in p.holes.iter().enumerate() {
+        let region = Region::from_polygon(hole);
+        assert!(region.difference(&inner).area() < 1e-3, "hole {i} reaches into the border");
+        // A disc of the minimum feature fits in every hole.
+        assert!(!region.offset(-0.49 * f, Join::default()).is_empty(), "hole {i} is narrower than {f} mm");
+        if i >= whole {
+            let radius = 0.49 * f;
+            let opened = region.offset(-radius, Join::default()).offset(radius, Join::default());
+            let lost = region.difference(&opened).area();
+            assert!(lost < 0.01 * hole.perimeter(), "clipped hole {i} has parts thinner than {f} mm: {lost} mm² lost");
+        }
+        for other in &p.holes[i + 1..] {
+            if hole.bbox().expanded(width).overlaps(&other.bbox()) {
+                let gap = common::ring_gap(hole, other, None);
+                assert!(gap >= width - 0.03, "holes {gap:.3} mm apart, below the {width} mm connectors");
+            }
+        }
+        let frame_gap = hole.points().iter().map(|&q| ring_distance(&p.outline, q)).fold(f64::INFINITY, f64::min);
+        assert!(frame_gap >= options.border_mm - 0.02, "hole {i} is {frame_gap} mm from the outline");
+    }
+}
+
+#[test]
+fn clipped_border_islands_fill_the_panel_and_stay_one_body_of_the_right_genus() {
+    for (primary, secondary, rule, outline, size) in [
+        ("camel", "dog", Rule::Translation, Outline::Rect, [150.0, 100.0]),
+        ("fish", "bird", Rule::Flip2, Outline::Circle, [140.0, 140.0]),
+    ] {
+        let t = tiling(primary, secondary, rule);
+        let options = PanelOptions::sized(outline, size[0], size[1]);
+        let (scale, _) = scale_for_tiles(&t, &options, 16).unwrap();
+        let pattern = scaled_pattern(&t, scale);
+        let p = panel(&pattern, &options).unwrap();
+        check_clipped(&pattern, &options, &p);
+
+        let mut solid = options.clone();
+        solid.border_islands = BorderIslands::Solid;
+        let before = panel(&pattern, &solid).unwrap();
+        assert!(
+            p.holes.len() > before.holes.len(),
+            "{primary}: clipping adds holes to the {} whole ones",
+            before.holes.len()
+        );
+        assert!(p.solid.area() < before.solid.area(), "clipping takes material away near the frame");
+
+        let dir = tempfile::tempdir().unwrap();
+        check_written(&p, p.holes.len(), dir.path());
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.path().join("panel.json")).unwrap()).unwrap();
+        assert_eq!(json["holes"], p.holes.len());
+        assert_eq!(json["clipped_islands"], p.clipped);
+        assert_eq!(json["border_islands"], "clip");
+    }
+}
+
+#[test]
+fn a_coarse_minimum_feature_drops_the_slivers_a_fine_one_keeps() {
+    let t = tiling("camel", "dog", Rule::Translation);
+    let mut options = PanelOptions::sized(Outline::Circle, 130.0, 130.0);
+    let (scale, _) = scale_for_tiles(&t, &options, 12).unwrap();
+    let pattern = scaled_pattern(&t, scale);
+    options.min_feature_mm = 0.4;
+    let fine = panel(&pattern, &options).unwrap();
+    check_clipped(&pattern, &options, &fine);
+    options.min_feature_mm = 4.0;
+    let coarse = panel(&pattern, &options).unwrap();
+    check_clipped(&pattern, &options, &coarse);
+    let clipped_area = |p: &Panel| p.holes.iter().map(Polygon::area).sum::<f64>();
+    assert!(clipped_area(&coarse) < clipped_area(&fine), "a coarser feature keeps less hole area");
+}
+
+/// Solid tiles of `t` at `scale` whose centroid the panel puts inside its outline, counted by brute force.
+fn solid_tiles_inside(t: &dualtile_tiling::Tiling, scale: f64, options: &PanelOptions) -> usize {
+    let solids: Vec<Polygon> = t
+        .period_polygons()
+        .into_iter()
+        .filter(|(k, _)| *k == dualtile_tiling::TileKind::Solid)
+        .map(|(_, p)| p.transformed(dualtile_geom::DAffine2::from_scale(Point::splat(scale))).to_ccw())
+        .collect();
+    let size = Point::new(options.width_mm, options.height_mm);
+    let shift = size / 2.0 - solids[0].centroid();
+    // The exact outline, not the panel's polygon of it.
+    let inside = |p: Point| match options.outline {
+        Outline::Rect => p.x >= 0.0 && p.y >= 0.0 && p.x <= size.x && p.y <= size.y,
+        Outline::Circle => ((p - size / 2.0) / (size / 2.0)).length_squared() <= 1.0,
+    };
+    let centroids: Vec<Point> = solids.iter().map(Polygon::centroid).collect();
+    let [a, b] = t.lattice().map(|v| v * scale);
+    let mut count = 0;
+    for i in -60..=60 {
+        for j in -60..=60 {
+            for &c in &centroids {
+                count += usize::from(inside(c + a * f64::from(i) + b * f64::from(j) + shift));
+            }
+        }
+    }
+    count
+}
+
+#[test]
+fn tiles_n_puts_about_n_solid_tiles_inside_any_outline() {
+    for (primary, secondary, rule) in
+        [("camel", "dog", Rule::Translation), ("swan", "lily", Rule::Flip1), ("fish", "bird", Rule::Rotation)]
+    {
+        let t = tiling(primary, secondary, rule);
+        for (outline, size) in [(Outline::Rect, [150.0, 100.0]), (Outline::Circle, [200.0, 200.0])] {
+            let options = PanelOptions::sized(outline, size[0], size[1]);
+            for n in [6, 16, 40] {
+                let (scale, count) = scale_for_tiles(&t, &options, n).unwrap();
+                let counted = solid_tiles_inside(&t, scale, &options);
+                assert_eq!(counted, count, "{primary}/{secondary} {outline:?} n = {n}: reported count");
+                assert!(counted.abs_diff(n) <= 1 + n / 8, "{primary}/{secondary} {outline:?}: {counted} tiles for {n}");
+            }
+        }
+    }
 }
 
 #[test]
@@ -177,7 +339,8 @@ fn bad_sizes_are_errors_that_name_the_field() {
 fn heavy_large_panels_of_every_rule() {
     for rule in Rule::ALL {
         let pattern = pattern("swan", "lily", rule);
-        let options = PanelOptions::sized(Outline::Rect, 400.0, 300.0);
+        let mut options = PanelOptions::sized(Outline::Rect, 400.0, 300.0);
+        options.border_islands = BorderIslands::Solid;
         let p = panel(&pattern, &options).unwrap();
         let inside = islands_inside(&pattern, &options, &p.outline);
         assert_eq!(p.holes.len(), inside);

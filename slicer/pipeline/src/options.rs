@@ -85,6 +85,9 @@ pub struct PatternSection {
     /// Every connector this wide (default: the profile's `connector_width_mm`).
     #[serde(default)]
     pub connector_width_mm: Option<f64>,
+    /// Hollow islands the panel's border (or the sheet's frames) cut: `clip` (default) or `solid`.
+    #[serde(default)]
+    pub border_islands: Option<dualtile_pattern::BorderIslands>,
 }
 
 /// `[options.panel]` (the size is `target.size_mm`).

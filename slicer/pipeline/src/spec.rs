@@ -129,6 +129,10 @@ pub struct Target {
     /// For `panel` and `laser`: the finished size, width × height in mm.
     #[serde(default)]
     pub size_mm: Option<[f64; 2]>,
+    /// For `panel` and `laser`: scale the pattern so that about this many solid tiles fall inside the outline
+    /// (default 16 when `[options.pattern] scale` is not given either).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tiles: Option<u32>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -369,6 +373,12 @@ impl DesignSpec {
         check_slug("profile", &self.profile, errors);
         check_slug("material", &self.material, errors);
         let t = &self.target;
+        if t.tiles.is_some() && matches!(t.kind, TargetKind::Shell | TargetKind::Tiling) {
+            errors.push(FieldError::new(
+                "target.tiles",
+                "belongs to a `panel` or `laser` target (a shell's count is `options.shell.tiles`)",
+            ));
+        }
         match t.kind {
             TargetKind::Shell => match (&t.model, &t.primitive) {
                 (None, None) => errors.push(FieldError::new("target", "a `shell` target needs `model` or `primitive`")),
@@ -404,6 +414,19 @@ impl DesignSpec {
             TargetKind::Panel | TargetKind::Laser => {
                 if t.model.is_some() || t.primitive.is_some() {
                     errors.push(FieldError::new("target", "`model` and `primitive` belong to a `shell` target"));
+                }
+                if let Some(n) = t.tiles {
+                    let max = dualtile_pattern::MAX_TILES;
+                    if !(1..=max).contains(&(n as usize)) {
+                        errors.push(FieldError::new("target.tiles", format!("must be 1 to {max}, got {n}")));
+                    }
+                    let scale = self.options.get("pattern").and_then(|p| p.get("scale"));
+                    if scale.is_some() {
+                        errors.push(FieldError::new(
+                            "target.tiles",
+                            "give either `target.tiles` or `options.pattern.scale`, not both",
+                        ));
+                    }
                 }
                 if let Some(size) = t.size_mm {
                     for (axis, v) in ["width", "height"].iter().zip(size) {

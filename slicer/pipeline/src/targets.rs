@@ -69,31 +69,9 @@ pub fn panel(
 ) -> Result<Report, PipelineError> {
     let (tiling, mut report) = tiled(spec, inputs, job, run)?;
     run.begin(Stage::Pattern)?;
-    let mut options = dualtile_pattern::PatternOptions::for_profile(&job.printer.profile, Some(&job.material.profile));
-    if let Some(width) = job.options.pattern.connector_width_mm {
-        options.connector_width_mm = width;
-    }
-    options.scale = job.options.pattern.scale.unwrap_or(1.0);
-    let pattern = dualtile_pattern::fabricate(&tiling, &options).map_err(|e| PipelineError::Input {
-        stage: Stage::Pattern,
-        field: "shapes".into(),
-        message: e.to_string(),
-    })?;
-    run.check()?;
-    run.begin(Stage::Panel)?;
-    let [width, height] = spec.target.size_mm.unwrap_or([150.0, 100.0]);
-    let outline = match job.options.panel.outline {
-        Some(crate::options::OutlineChoice::Circle) => dualtile_pattern::Outline::Circle,
-        _ => dualtile_pattern::Outline::Rect,
-    };
-    let mut options = dualtile_pattern::PanelOptions::sized(outline, width, height).for_profile(&job.printer.profile);
-    if let Some(border) = job.options.panel.border_mm {
-        options.border_mm = border;
-    }
-    let panel = dualtile_pattern::panel(&pattern, &options).map_err(|e| PipelineError::Input {
-        stage: Stage::Panel,
-        field: "target.size_mm".into(),
-        message: e.to_string(),
+    let panel = make_panel(spec, &tiling, &job.printer.profile, &job.material.profile, &job.options, || {
+        run.check()?;
+        run.begin(Stage::Panel)
     })?;
     run.check()?;
     let files = job.out.write_dir(|dir| panel.write(dir).map_err(|e| PipelineError::io(dir, e)))?;
@@ -103,6 +81,54 @@ pub fn panel(
     }
     make(spec, &panel.mesh, job, &mut report, run)?;
     Ok(report)
+}
+
+/// The pattern and panel stages of a `panel` job on its tiling: connectors for the machine, the pattern scaled by
+/// `[options.pattern] scale` or to about `[target] tiles` solid tiles (default
+/// [`dualtile_pattern::DEFAULT_SOLID_TILES`]), then the panel of `target.size_mm` with its border;
+/// `between` runs after the pattern (the caller's progress and cancel check).
+pub fn make_panel(
+    spec: &DesignSpec,
+    tiling: &dualtile_tiling::Tiling,
+    printer: &Printer,
+    material: &Material,
+    stage_options: &crate::StageOptions,
+    between: impl FnOnce() -> Result<(), PipelineError>,
+) -> Result<dualtile_pattern::Panel, PipelineError> {
+    let [width, height] = spec.target.size_mm.unwrap_or([150.0, 100.0]);
+    let outline = match stage_options.panel.outline {
+        Some(crate::options::OutlineChoice::Circle) => dualtile_pattern::Outline::Circle,
+        _ => dualtile_pattern::Outline::Rect,
+    };
+    let mut panel_options = dualtile_pattern::PanelOptions::sized(outline, width, height).for_profile(printer);
+    if let Some(border) = stage_options.panel.border_mm {
+        panel_options.border_mm = border;
+    }
+    if let Some(border_islands) = stage_options.pattern.border_islands {
+        panel_options.border_islands = border_islands;
+    }
+    let mut options = dualtile_pattern::PatternOptions::for_profile(printer, Some(material));
+    if let Some(width) = stage_options.pattern.connector_width_mm {
+        options.connector_width_mm = width;
+    }
+    let pattern_error =
+        |field: &str, message: String| PipelineError::Input { stage: Stage::Pattern, field: field.into(), message };
+    options.scale = match stage_options.pattern.scale {
+        Some(scale) => scale,
+        None => {
+            let n = spec.target.tiles.map_or(dualtile_pattern::DEFAULT_SOLID_TILES, |n| n as usize);
+            dualtile_pattern::scale_for_tiles(tiling, &panel_options, n)
+                .map_err(|e| pattern_error("target.tiles", e.to_string()))?
+                .0
+        }
+    };
+    let pattern = dualtile_pattern::fabricate(tiling, &options).map_err(|e| pattern_error("shapes", e.to_string()))?;
+    between()?;
+    dualtile_pattern::panel(&pattern, &panel_options).map_err(|e| PipelineError::Input {
+        stage: Stage::Panel,
+        field: "target.size_mm".into(),
+        message: e.to_string(),
+    })
 }
 
 /// How a target builds the error for a user-fixable problem of `stage` in spec field `field`.
@@ -242,7 +268,8 @@ fn fem(
 
 /// `laser`: the tiling, then the one-piece sheet of `target.size_mm` (default 300 × 200 mm) with its bridges and
 /// kerf-compensated cut paths: cut.svg, cut.dxf, laser.json and preview.png. The laser stage places its own
-/// bridges, so the connector stage is not used; `[options.pattern] scale` scales the tiling on the sheet.
+/// bridges, so the connector stage is not used; `[options.pattern] scale` (or `[target] tiles`) scales the tiling on
+/// the sheet and `[options.pattern] border_islands` says what the frames do to the tiles they cut.
 pub fn laser(
     spec: &DesignSpec,
     inputs: &Inputs<'_>,
@@ -258,16 +285,7 @@ pub fn laser(
             format!("`{}` with `{}` is not a laser cutter and a sheet", spec.profile, spec.material),
         ));
     };
-    let [width, height] = spec.target.size_mm.unwrap_or([300.0, 200.0]);
-    let mut options = dualtile_laser::LaserOptions::default()
-        .with_sheet(width, height)
-        .with_scale(job.options.pattern.scale.unwrap_or(1.0));
-    options.cancel = run.cancel();
-    let sheet_job =
-        dualtile_laser::LaserJob::plan(&tiling, cutter, &spec.material, sheet, &options).map_err(|e| match e {
-            dualtile_laser::LaserError::Cancelled => PipelineError::Cancelled(Stage::Laser),
-            other => input("target.size_mm", other.to_string()),
-        })?;
+    let sheet_job = make_sheet(spec, &tiling, cutter, sheet, &job.options, run.cancel())?;
     run.check()?;
     let files = job.out.write_dir(|dir| sheet_job.write(dir).map_err(|e| PipelineError::io(dir, e)))?;
     report.artifacts.extend(files);
@@ -280,6 +298,38 @@ pub fn laser(
         time_s: figures.estimated_time_s,
     });
     Ok(report)
+}
+
+/// The laser stage of a `laser` job on its tiling: the one-piece sheet of `target.size_mm` (default 300 × 200 mm),
+/// the tiling scaled by `[options.pattern] scale` or to about `[target] tiles` solid tiles on the sheet.
+pub fn make_sheet(
+    spec: &DesignSpec,
+    tiling: &dualtile_tiling::Tiling,
+    cutter: &dualtile_profiles::LaserCutter,
+    sheet: &dualtile_profiles::Sheet,
+    stage_options: &crate::StageOptions,
+    cancel: dualtile_cancel::Cancel,
+) -> Result<dualtile_laser::LaserJob, PipelineError> {
+    let input = input_error(Stage::Laser);
+    let [width, height] = spec.target.size_mm.unwrap_or([300.0, 200.0]);
+    let scale = match stage_options.pattern.scale {
+        Some(scale) => scale,
+        None => {
+            let n = spec.target.tiles.map_or(dualtile_pattern::DEFAULT_SOLID_TILES, |n| n as usize);
+            dualtile_laser::scale_for_tiles(tiling, [width, height], n)
+                .map_err(|e| input("target.tiles", e.to_string()))?
+                .0
+        }
+    };
+    let mut options = dualtile_laser::LaserOptions::default()
+        .with_sheet(width, height)
+        .with_scale(scale)
+        .with_border_islands(stage_options.pattern.border_islands.unwrap_or_default());
+    options.cancel = cancel;
+    dualtile_laser::LaserJob::plan(tiling, cutter, &spec.material, sheet, &options).map_err(|e| match e {
+        dualtile_laser::LaserError::Cancelled => PipelineError::Cancelled(Stage::Laser),
+        other => input("target.size_mm", other.to_string()),
+    })
 }
 
 /// The stage of the machine the job is for, on a finished mesh: FDM slicing

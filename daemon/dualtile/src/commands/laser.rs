@@ -2,7 +2,8 @@
 use std::path::PathBuf;
 
 use clap::Args;
-use dualtile_laser::{LaserError, LaserJob, LaserOptions};
+use dualtile_laser::{BorderIslands, LaserError, LaserJob, LaserOptions, scale_for_tiles};
+use dualtile_pattern::DEFAULT_SOLID_TILES;
 use dualtile_profiles::Material;
 use dualtile_tiling::{SearchOptions, ShapeOptions, Tiling, library, tile};
 
@@ -40,9 +41,16 @@ pub struct LaserArgs {
     /// Width of the frame strips along the sheet edges, mm.
     #[arg(long, default_value_t = 8.0)]
     pub frame: f64,
-    /// Scale of the tiling on the sheet.
-    #[arg(long, default_value_t = 1.0)]
-    pub scale: f64,
+    /// Scale of the tiling on the sheet [default: the scale that puts about 16 solid tiles on the sheet].
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "tiles")]
+    pub scale: Option<f64>,
+    /// Pick the scale so that about N solid tiles fall on the sheet.
+    #[arg(long, value_name = "N", value_parser = super::panel::tile_count)]
+    pub tiles: Option<usize>,
+    /// Tiles the frames cut: `clip` them at the frames (each stays joined to its piece by its own bridges, or
+    /// changes sides), or join them whole to the frame (`solid`).
+    #[arg(long, value_enum, default_value_t = BorderIslands::Clip)]
+    pub border_islands: BorderIslands,
     /// Also load the profiles in this file or folder.
     #[arg(long)]
     pub profiles_dir: Option<PathBuf>,
@@ -77,17 +85,25 @@ pub fn run(args: &LaserArgs) -> Result<(), Failure> {
         }
         _ => return Err(Failure::user("give --tiling, or --primary and --secondary")),
     };
+    let scale = match args.scale {
+        Some(scale) => scale,
+        None => {
+            scale_for_tiles(&tiling, args.sheet, args.tiles.unwrap_or(DEFAULT_SOLID_TILES)).map_err(laser_failure)?.0
+        }
+    };
     let options = LaserOptions::default()
         .with_sheet(args.sheet[0], args.sheet[1])
         .with_kerf(args.kerf)
         .with_bridge_width(args.bridge)
         .with_frame(args.frame)
-        .with_scale(args.scale);
+        .with_scale(scale)
+        .with_border_islands(args.border_islands);
     let job = LaserJob::plan(&tiling, cutter, &args.material, sheet, &options).map_err(laser_failure)?;
     job.write(&args.out).map_err(|e| Failure::user(format!("{}: cannot write: {e}", args.out.display())))?;
     let report = job.report();
     println!(
-        "{} pieces, {} bridges (narrowest {:.2} mm), cut {:.0} mm, about {:.1} min -> {}",
+        "scale {:.3}: {} pieces, {} bridges (narrowest {:.2} mm), cut {:.0} mm, about {:.1} min -> {}",
+        scale,
         report.piece_count,
         report.bridge_count,
         report.min_bridge_width_mm.unwrap_or(0.0),
