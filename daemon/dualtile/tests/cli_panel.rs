@@ -40,8 +40,8 @@ fn swan_and_lily_from_the_library_writes_the_panel_files() {
         "2",
         "--border",
         "4",
-        "--scale",
-        "0.5",
+        "--tiles",
+        "10",
         "--out",
         arg(&again),
     ]);
@@ -49,6 +49,10 @@ fn swan_and_lily_from_the_library_writes_the_panel_files() {
     let summary = read_json(&again.join("panel.json"));
     assert_eq!(summary["outline"], "circle");
     assert_eq!(summary["thickness_mm"], 2.0);
+    // Islands the border cuts are clipped by default, and the line says how the scale came out.
+    assert_eq!(summary["border_islands"], "clip");
+    assert!(summary["holes"].as_u64().unwrap() >= 8, "{summary}");
+    assert!(String::from_utf8_lossy(&o.stdout).contains(" at scale "), "{o:?}");
 }
 
 #[test]
@@ -66,9 +70,26 @@ fn bad_input_exits_2_with_an_error_naming_the_field() {
         (swan_lily("prusa-mk3s", &["--size", "100"]), "--size"),
         (swan_lily("prusa-mk3s", &["--size", "100x100", "--border", "60"]), "--border"),
         (swan_lily("prusa-mk3s", &["--size", "100x100", "--thickness", "-1"]), "--thickness"),
+        (swan_lily("prusa-mk3s", &["--size", "100x100", "--tiles", "0"]), "--tiles"),
+        (swan_lily("prusa-mk3s", &["--size", "100x100", "--tiles", "-3"]), "--tiles"),
+        (swan_lily("prusa-mk3s", &["--size", "100x100", "--tiles", "many"]), "--tiles"),
+        (swan_lily("prusa-mk3s", &["--size", "100x100", "--border-islands", "maybe"]), "--border-islands"),
+        (vec!["laser", "--tiling", b, "--material", "plywood-3mm", "--tiles", "0"], "--tiles"),
+        (vec!["laser", "--tiling", b, "--material", "plywood-3mm", "--border-islands", "x"], "--border-islands"),
     ];
     for (mut args, needle) in cases {
         args.extend_from_slice(&["--out", d]);
         assert_user_error(&dualtile(&args), needle, &args);
+    }
+    // A scale and a tile count together: the error names both.
+    for command in ["panel", "laser"] {
+        let mut args = vec![command, "--tiling", b, "--tiles", "12", "--scale", "0.5", "--out", d];
+        args.extend_from_slice(if command == "panel" {
+            &["--profile", "prusa-mk3s", "--size", "100x100"][..]
+        } else {
+            &["--material", "plywood-3mm"][..]
+        });
+        let err = assert_user_error(&dualtile(&args), "--tiles", &args);
+        assert!(err.contains("--scale"), "{err}");
     }
 }

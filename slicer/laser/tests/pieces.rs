@@ -205,7 +205,8 @@ fn crossing_samples(
         let b = poly.bbox();
         let crosses = match kind {
             TileKind::Hollow => b.min.x < frame || b.max.x > w - frame || b.min.y < frame,
-            TileKind::Solid => b.max.y > h - frame,
+            // Away from the side frames: a tile reaching both kinds of frame joins the solid one whole.
+            TileKind::Solid => b.max.y > h - frame && b.min.x > 2.0 * frame && b.max.x < w - 2.0 * frame,
         };
         if *k != kind || !crosses || !(b.max.x > frame && b.min.x < w - frame && b.max.y > frame && b.min.y < h - frame)
         {
@@ -268,6 +269,6 @@ fn clipped_tiles_run_to_the_frames_and_the_sheet_stays_two_pieces() {
         kept.push(in_own);
     }
     let [clip, solid] = kept[..] else { unreachable!() };
-    assert_eq!(solid, 0, "solid border islands join their frame whole");
+    assert_eq!(solid, 0, "solid border islands join their frame whole (clipped: {clip})");
     assert!(clip >= 6, "clipped, the pattern runs into the frames: {clip} tiles kept their kind there");
 }

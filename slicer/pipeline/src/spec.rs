@@ -655,6 +655,29 @@ rule = "rotation"
     }
 
     #[test]
+    fn tile_counts_are_checked_and_exclude_a_scale() {
+        let with = |extra: &str| CAMEL_DOG.replace("[target]\n", &format!("[target]\n{extra}\n"));
+        let fields = |text: &str| -> Vec<(String, String)> {
+            JobSpec::parse(text).map_or_else(|e| e.0.into_iter().map(|f| (f.field, f.message)).collect(), |_| vec![])
+        };
+        assert_eq!(fields(&with("tiles = 24")), vec![]);
+        for bad in ["tiles = -3", "tiles = 0", "tiles = 20001", "tiles = \"many\""] {
+            let errors = fields(&with(bad));
+            assert_eq!(errors.len(), 1, "{bad}: {errors:?}");
+            assert_eq!(errors[0].0, "target.tiles", "{bad}: {errors:?}");
+        }
+        let both = fields(&format!("{}\n[options.pattern]\nscale = 0.5\n", with("tiles = 24")));
+        assert_eq!(both.len(), 1, "{both:?}");
+        assert!(both[0].0 == "target.tiles" && both[0].1.contains("options.pattern.scale"), "{both:?}");
+        let shell =
+            fields(&CAMEL_DOG.replace("kind = \"panel\"", "kind = \"shell\"\nprimitive = \"sphere:100\"\ntiles = 5"));
+        assert!(shell.iter().any(|(f, _)| f == "target.tiles"), "{shell:?}");
+        let border = fields(&format!("{CAMEL_DOG}\n[options.pattern]\nborder_islands = \"sometimes\"\n"));
+        assert_eq!(border.len(), 1, "{border:?}");
+        assert_eq!(border[0].0, "options.pattern.border_islands");
+    }
+
+    #[test]
     fn unknown_fields_are_named_with_their_path() {
         let text = CAMEL_DOG.replace("size_mm", "sise_mm");
         let errors = JobSpec::parse(&text).unwrap_err();

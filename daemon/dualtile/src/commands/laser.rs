@@ -45,7 +45,7 @@ pub struct LaserArgs {
     #[arg(long, allow_hyphen_values = true, conflicts_with = "tiles")]
     pub scale: Option<f64>,
     /// Pick the scale so that about N solid tiles fall on the sheet.
-    #[arg(long, value_name = "N", value_parser = super::panel::tile_count)]
+    #[arg(long, value_name = "N", value_parser = super::panel::tile_count, allow_hyphen_values = true)]
     pub tiles: Option<usize>,
     /// Tiles the frames cut: `clip` them at the frames (each stays joined to its piece by its own bridges, or
     /// changes sides), or join them whole to the frame (`solid`).

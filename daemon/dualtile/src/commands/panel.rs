@@ -64,7 +64,7 @@ pub struct PanelArgs {
     #[arg(long, allow_hyphen_values = true, conflicts_with = "tiles")]
     pub scale: Option<f64>,
     /// Pick the scale so that about N solid tiles fall inside the outline.
-    #[arg(long, value_name = "N", value_parser = tile_count)]
+    #[arg(long, value_name = "N", value_parser = tile_count, allow_hyphen_values = true)]
     pub tiles: Option<usize>,
     /// Hollow islands the border cuts: `clip` them to the inner outline so the pattern runs to the frame, or leave
     /// them `solid`.
