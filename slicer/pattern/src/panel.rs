@@ -244,6 +244,10 @@ fn outline_polygon(kind: Outline, size: Point) -> Polygon {
     }
 }
 
+/// Chord error of the round corners the opening and the separation give clipped holes (mm): far below any
+/// printable feature, and coarse enough to keep the rings small.
+const CLIP_ARC_ERROR_MM: f64 = 0.01;
+
 /// Most solid tiles a tile count may ask for (the laser's and the shell's guard too).
 pub const MAX_TILES: usize = 20_000;
 
@@ -374,9 +378,11 @@ fn split_at_repeats(ring: &Polygon) -> Vec<Polygon> {
 /// `width` from the others (see the module docs for the three steps and why they hold). Empty when nothing that
 /// wide is left.
 fn clip_island(island: &Region, inner: &Region, width: f64, min_feature: f64) -> Vec<Polygon> {
-    let join = Join::default();
+    let join = Join::Round { max_error_mm: CLIP_ARC_ERROR_MM };
+    let cutoff = width - GAP_TOLERANCE_MM;
     let mut pieces = island.intersection(inner);
-    // Separation can leave a new thin part, and the opening can split a piece again; a few rounds settle it.
+    // The opening is idempotent, so one round settles an island that stays one piece or whose pieces are apart
+    // already; separation can leave a new thin part for the next opening, and a few rounds settle that.
     for _ in 0..4 {
         let opened = pieces.offset(-min_feature / 2.0, join).offset(min_feature / 2.0, join).intersection(&pieces);
         let parts: Vec<Region> = opened
@@ -385,25 +391,26 @@ fn clip_island(island: &Region, inner: &Region, width: f64, min_feature: f64) ->
             .map(|p| Region::from_polygon(&p.outer))
             .filter(|p| p.area() >= width * width)
             .collect();
-        let separated: Vec<Region> = if parts.len() < 2 {
-            parts
-        } else {
-            (0..parts.len())
-                .map(|i| {
-                    let others: Vec<Region> =
-                        parts.iter().enumerate().filter(|&(j, _)| j != i).map(|(_, p)| p.clone()).collect();
-                    let others = others.iter().fold(Region::empty(), |acc, o| acc.union(o));
-                    let part = &parts[i];
-                    part.offset(-width / 2.0, join).union(&part.difference(&others.offset(width, join)))
-                })
-                .collect()
+        let close = |i: usize, j: usize| {
+            parts[i]
+                .parts
+                .iter()
+                .any(|a| parts[j].parts.iter().any(|b| boundary_distance_below(&a.outer, &b.outer, cutoff).is_some()))
         };
-        let next = separated.iter().fold(Region::empty(), |acc, p| acc.union(p));
-        let settled = next.parts.len() == pieces.parts.len() && next.xor(&pieces).area() <= AREA_EPS_MM2;
-        pieces = next;
-        if settled {
+        let crowded = (0..parts.len()).any(|i| (i + 1..parts.len()).any(|j| close(i, j)));
+        if !crowded {
+            pieces = parts.iter().fold(Region::empty(), |acc, p| acc.union(p));
             break;
         }
+        let separated: Vec<Region> = (0..parts.len())
+            .map(|i| {
+                let others =
+                    parts.iter().enumerate().filter(|&(j, _)| j != i).fold(Region::empty(), |acc, (_, o)| acc.union(o));
+                let part = &parts[i];
+                part.offset(-width / 2.0, join).union(&part.difference(&others.offset(width, join)))
+            })
+            .collect();
+        pieces = separated.iter().fold(Region::empty(), |acc, p| acc.union(p));
     }
     let mut candidates: Vec<Polygon> = pieces
         .parts
@@ -412,11 +419,10 @@ fn clip_island(island: &Region, inner: &Region, width: f64, min_feature: f64) ->
         .filter(|p| {
             p.area() >= width * width
                 && p.is_simple()
-                && !Region::from_polygon(p).offset(-min_feature / 2.0, join).is_empty()
+                && !Region::from_polygon(p).offset(-min_feature / 2.0 + CLIP_ARC_ERROR_MM, join).is_empty()
         })
         .collect();
     candidates.sort_by(|a, b| b.area().total_cmp(&a.area()));
-    let cutoff = width - GAP_TOLERANCE_MM;
     let mut kept: Vec<Polygon> = Vec::new();
     for piece in candidates {
         if kept.iter().all(|k| boundary_distance_below(k, &piece, cutoff).is_none()) {

@@ -221,7 +221,7 @@ fn check_clipped(pattern: &Pattern, options: &PanelOptions, p: &Panel) {
         let region = Region::from_polygon(hole);
         assert!(region.difference(&inner).area() < 1e-3, "hole {i} reaches into the border");
         // A disc of the minimum feature fits in every hole.
-        assert!(!region.offset(-0.49 * f, Join::default()).is_empty(), "hole {i} is narrower than {f} mm");
+        assert!(!region.offset(-0.48 * f, Join::default()).is_empty(), "hole {i} is narrower than {f} mm");
         if i >= whole {
             let radius = 0.49 * f;
             let opened = region.offset(-radius, Join::default()).offset(radius, Join::default());
