@@ -94,6 +94,10 @@ pub fn count_within(lattice: [Point; 2], sites: &[Point], region: &Region, place
     count
 }
 
+/// Scales tried on each side of the area estimate: steps of 1 % in scale are about 2 % in count, finer than any
+/// boundary effect.
+const STEPS: i32 = 41;
+
 /// The scale at which about `n` copies of `sites` fall inside `region` (see [`count_within`]; `placement(s)` maps
 /// the scale-1 plane for scale `s`), with the count it gives.
 ///
@@ -115,8 +119,6 @@ pub fn scale_for_count(
         return None;
     }
     let s0 = (sites.len() as f64 * area / (n as f64 * cell)).sqrt();
-    // Counts change by whole sites; steps of 1 % in scale are about 2 % in count, finer than any boundary effect.
-    const STEPS: i32 = 41;
     let mut best: Option<(usize, i32, f64, usize)> = None;
     for k in -STEPS..=STEPS {
         let s = s0 * 1.5_f64.powf(f64::from(k) / f64::from(STEPS));

@@ -113,14 +113,13 @@ pub fn make_panel(
     }
     let pattern_error =
         |field: &str, message: String| PipelineError::Input { stage: Stage::Pattern, field: field.into(), message };
-    options.scale = match stage_options.pattern.scale {
-        Some(scale) => scale,
-        None => {
-            let n = spec.target.tiles.map_or(dualtile_pattern::DEFAULT_SOLID_TILES, |n| n as usize);
-            dualtile_pattern::scale_for_tiles(tiling, &panel_options, n)
-                .map_err(|e| pattern_error("target.tiles", e.to_string()))?
-                .0
-        }
+    options.scale = if let Some(scale) = stage_options.pattern.scale {
+        scale
+    } else {
+        let n = spec.target.tiles.map_or(dualtile_pattern::DEFAULT_SOLID_TILES, |n| n as usize);
+        dualtile_pattern::scale_for_tiles(tiling, &panel_options, n)
+            .map_err(|e| pattern_error("target.tiles", e.to_string()))?
+            .0
     };
     let pattern = dualtile_pattern::fabricate(tiling, &options).map_err(|e| pattern_error("shapes", e.to_string()))?;
     between()?;
@@ -312,14 +311,11 @@ pub fn make_sheet(
 ) -> Result<dualtile_laser::LaserJob, PipelineError> {
     let input = input_error(Stage::Laser);
     let [width, height] = spec.target.size_mm.unwrap_or([300.0, 200.0]);
-    let scale = match stage_options.pattern.scale {
-        Some(scale) => scale,
-        None => {
-            let n = spec.target.tiles.map_or(dualtile_pattern::DEFAULT_SOLID_TILES, |n| n as usize);
-            dualtile_laser::scale_for_tiles(tiling, [width, height], n)
-                .map_err(|e| input("target.tiles", e.to_string()))?
-                .0
-        }
+    let scale = if let Some(scale) = stage_options.pattern.scale {
+        scale
+    } else {
+        let n = spec.target.tiles.map_or(dualtile_pattern::DEFAULT_SOLID_TILES, |n| n as usize);
+        dualtile_laser::scale_for_tiles(tiling, [width, height], n).map_err(|e| input("target.tiles", e.to_string()))?.0
     };
     let mut options = dualtile_laser::LaserOptions::default()
         .with_sheet(width, height)

@@ -85,11 +85,10 @@ pub fn run(args: &LaserArgs) -> Result<(), Failure> {
         }
         _ => return Err(Failure::user("give --tiling, or --primary and --secondary")),
     };
-    let scale = match args.scale {
-        Some(scale) => scale,
-        None => {
-            scale_for_tiles(&tiling, args.sheet, args.tiles.unwrap_or(DEFAULT_SOLID_TILES)).map_err(laser_failure)?.0
-        }
+    let scale = if let Some(scale) = args.scale {
+        scale
+    } else {
+        scale_for_tiles(&tiling, args.sheet, args.tiles.unwrap_or(DEFAULT_SOLID_TILES)).map_err(laser_failure)?.0
     };
     let options = LaserOptions::default()
         .with_sheet(args.sheet[0], args.sheet[1])

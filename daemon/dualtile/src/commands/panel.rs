@@ -141,9 +141,10 @@ pub fn run(args: &PanelArgs) -> Result<(), Failure> {
     if let Some(width) = args.connector_width {
         pattern_options.connector_width_mm = width;
     }
-    pattern_options.scale = match args.scale {
-        Some(scale) => scale,
-        None => scale_for_tiles(&tiling, &options, args.tiles.unwrap_or(DEFAULT_SOLID_TILES)).map_err(panel_failure)?.0,
+    pattern_options.scale = if let Some(scale) = args.scale {
+        scale
+    } else {
+        scale_for_tiles(&tiling, &options, args.tiles.unwrap_or(DEFAULT_SOLID_TILES)).map_err(panel_failure)?.0
     };
     let pattern = fabricate(&tiling, &pattern_options).map_err(|e| match e {
         PatternError::Scale(_) => Failure::user(format!("--scale: {e}")),
