@@ -26,18 +26,19 @@ fn tiling_of(spec: &DesignSpec, profiles: &ProfileSet, dir: &std::path::Path) ->
     Tiling::read(&dir.join("tiling.json")).unwrap()
 }
 
+fn root(parent: &mut [usize], mut x: usize) -> usize {
+    while parent[x] != x {
+        parent[x] = parent[parent[x]];
+        x = parent[x];
+    }
+    x
+}
+
 /// The genus of a closed mesh, checking it is one closed, consistently oriented body.
 fn genus_of_one_body(mesh: &Mesh) -> i64 {
     let topology = mesh.topology();
     assert!(topology.is_closed_manifold(), "{topology:?}");
     let mut parent: Vec<usize> = (0..mesh.vertices.len()).collect();
-    fn root(parent: &mut [usize], mut x: usize) -> usize {
-        while parent[x] != x {
-            parent[x] = parent[parent[x]];
-            x = parent[x];
-        }
-        x
-    }
     for t in &mesh.triangles {
         let a = root(&mut parent, t[0] as usize);
         for &v in &t[1..] {
