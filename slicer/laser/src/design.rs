@@ -18,7 +18,7 @@ pub const BRIDGE_ARC_ERROR_MM: f64 = 0.005;
 pub const BRIDGE_ALLOWANCE_MM: f64 = 0.02;
 
 /// How far inside the frames (in bridge widths) clipped tiles are checked for parts too thin to cut.
-pub const FRAME_BAND_BRIDGES: f64 = 3.0;
+pub const FRAME_BAND_BRIDGES: f64 = 1.5;
 
 /// With clipped borders, the parts of either piece near the frames that are thinner than a bridge once cut: the
 /// hollow's narrower than a bridge plus a kerf on each side (the beam takes the kerf from the hollow side), the
@@ -414,13 +414,18 @@ impl Design {
             let crumbs = Region { parts: crumbs }.offset(1.5 * kerf.max(0.01), grow).intersection(&sheet);
             solid = solid.union(&crumbs);
         }
-        // A bridge is one where its vertex ended up in its kind's piece, inside the frames.
+        // A bridge is one where its vertex ended up in its kind's piece, inside the frames. With clipped borders,
+        // near the frames the opening holds the pieces to the bridge width instead and may move a bridge's edge by
+        // its chords: those are not listed (nor measured at their vertex).
+        let reach = if border == BorderIslands::Clip { (FRAME_BAND_BRIDGES + 1.0) * bridge + kerf } else { 0.0 };
+        let listed =
+            |p: Point| p.x > frame + reach && p.y > frame + reach && p.x < w - frame - reach && p.y < h - frame - reach;
         let bridges = bridges
             .into_iter()
             .filter(|b| {
                 let at = Point::new(b.at[0], b.at[1]);
                 let piece = if b.joins == PieceKind::Solid { &solid } else { &hollow };
-                interior.contains(at) && piece.contains(at)
+                interior.contains(at) && listed(at) && piece.contains(at)
             })
             .collect();
         Ok(Self {
