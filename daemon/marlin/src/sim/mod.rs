@@ -6,7 +6,11 @@
 //! buffer of BUFSIZE lines that stops reading when full, `ok` after each
 //! executed command (ADVANCED_OK optional), `busy` keepalives during G28,
 //! G29, M109, M190 and G4, heaters that take time to heat, temperature
-//! auto-report (M155), M112 halting, and a firmware reset. Simplification:
+//! auto-report (M155), M112 halting, and a firmware reset. With
+//! [`SimConfig::pace_moves`] moves take their planned time (length at the
+//! commanded feedrate) through a planner buffer, as on a real machine: the
+//! `ok` comes when a move enters the planner, and a full planner holds the
+//! command queue up. Simplification:
 //! after a rejected line the real firmware drains its whole receive buffer,
 //! possibly mid-line; the simulator drops only the complete lines waiting,
 //! so it never executes a fragment of a line.
@@ -53,6 +57,15 @@ pub struct SimConfig {
     /// Hotend and bed heating rates, °C/s. Defaults 5 and 1.5.
     pub hotend_rate_c_s: f64,
     pub bed_rate_c_s: f64,
+    /// Moves (G0–G3) take their length at the commanded feedrate (G-code
+    /// `F`, mm/min; Marlin starts at 1500), times `time_scale`, and queue in a
+    /// planner of [`SimConfig::planner_blocks`]. G4, M400, G28 and G29 wait for
+    /// the planner to drain. Default off: moves take no time.
+    pub pace_moves: bool,
+    /// Marlin's BLOCK_BUFFER_SIZE. Default 16.
+    pub planner_blocks: usize,
+    /// Every command takes at least this many seconds (times `time_scale`). Default 0.
+    pub command_s: f64,
 }
 
 impl Default for SimConfig {
@@ -73,6 +86,9 @@ impl Default for SimConfig {
             probe_s: 10.0,
             hotend_rate_c_s: 5.0,
             bed_rate_c_s: 1.5,
+            pace_moves: false,
+            planner_blocks: 16,
+            command_s: 0.0,
         }
     }
 }
@@ -88,6 +104,10 @@ pub enum SimConfigError {
     TimeScale(String),
     #[error("max line bytes must be between 16 and 1024, got {0}")]
     MaxLineBytes(usize),
+    #[error("planner must hold 1 to 256 moves, got {0}")]
+    PlannerBlocks(usize),
+    #[error("command time must be a number of seconds from 0 to 60, got {0}")]
+    CommandTime(String),
 }
 
 impl SimConfig {
@@ -105,6 +125,12 @@ impl SimConfig {
         }
         if !(16..=1024).contains(&self.max_line_bytes) {
             return Err(SimConfigError::MaxLineBytes(self.max_line_bytes));
+        }
+        if !(1..=256).contains(&self.planner_blocks) {
+            return Err(SimConfigError::PlannerBlocks(self.planner_blocks));
+        }
+        if !(self.command_s.is_finite() && (0.0..=60.0).contains(&self.command_s)) {
+            return Err(SimConfigError::CommandTime(self.command_s.to_string()));
         }
         Ok(())
     }
@@ -150,6 +176,93 @@ enum Wait {
     Until(f64),
     Hotend,
     Bed,
+    /// A move of this many seconds waits for a free planner block.
+    Planner(f64),
+}
+
+/// Where the head is and how moves are read: what pacing needs of G-code state.
+#[derive(Debug, Clone, Copy)]
+struct Motion {
+    position: [f64; 4],
+    relative_xyz: bool,
+    relative_e: bool,
+    /// mm/min, modal like Marlin's.
+    feedrate: f64,
+}
+
+impl Default for Motion {
+    fn default() -> Self {
+        Self { position: [0.0; 4], relative_xyz: false, relative_e: false, feedrate: 1500.0 }
+    }
+}
+
+impl Motion {
+    /// Follows one command's effect on position and modes; for a move, its
+    /// duration in seconds at the commanded feedrate.
+    fn follow(&mut self, command: &str) -> Option<f64> {
+        let code = word(command);
+        match code {
+            "G90" => (self.relative_xyz, self.relative_e) = (false, false),
+            "G91" => (self.relative_xyz, self.relative_e) = (true, true),
+            "M82" => self.relative_e = false,
+            "M83" => self.relative_e = true,
+            "G92" => {
+                for (i, axis) in ['X', 'Y', 'Z', 'E'].into_iter().enumerate() {
+                    if let Some(v) = param(command, axis) {
+                        self.position[i] = v;
+                    }
+                }
+            }
+            "G28" => {
+                let named: Vec<usize> = (0..3).filter(|&i| param_present(command, ['X', 'Y', 'Z'][i])).collect();
+                for i in if named.is_empty() { vec![0, 1, 2] } else { named } {
+                    self.position[i] = 0.0;
+                }
+            }
+            "G0" | "G1" | "G2" | "G3" => {
+                if let Some(f) = param(command, 'F').filter(|f| *f > 0.0) {
+                    self.feedrate = f;
+                }
+                let start = self.position;
+                for (i, axis) in ['X', 'Y', 'Z', 'E'].into_iter().enumerate() {
+                    if let Some(v) = param(command, axis) {
+                        let relative = if i == 3 { self.relative_e } else { self.relative_xyz };
+                        self.position[i] = if relative { self.position[i] + v } else { v };
+                    }
+                }
+                let d: Vec<f64> = (0..4).map(|i| self.position[i] - start[i]).collect();
+                let chord = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                let length = if matches!(code, "G2" | "G3") {
+                    arc_length(command, start, self.position, code == "G2").unwrap_or(chord)
+                } else {
+                    chord
+                };
+                // Marlin times an extruder-only move by its E length.
+                let length = if length > 0.0 { length } else { d[3].abs() };
+                return Some(length / (self.feedrate / 60.0));
+            }
+            _ => {}
+        }
+        None
+    }
+}
+
+/// The length of a G2/G3 arc given by its centre offset `I`/`J` (the `R`
+/// form falls back to the chord).
+fn arc_length(command: &str, start: [f64; 4], end: [f64; 4], clockwise: bool) -> Option<f64> {
+    let (i, j) = (param(command, 'I').unwrap_or(0.0), param(command, 'J').unwrap_or(0.0));
+    if i == 0.0 && j == 0.0 {
+        return None;
+    }
+    let (cx, cy) = (start[0] + i, start[1] + j);
+    let radius = i.hypot(j);
+    let a0 = (start[1] - cy).atan2(start[0] - cx);
+    let a1 = (end[1] - cy).atan2(end[0] - cx);
+    let mut sweep = if clockwise { a0 - a1 } else { a1 - a0 };
+    if sweep <= 1e-9 {
+        sweep += std::f64::consts::TAU;
+    }
+    Some((radius * sweep).hypot(end[2] - start[2]))
 }
 
 #[derive(Debug)]
@@ -181,6 +294,9 @@ pub struct SimPrinter {
     halted: bool,
     disconnected: bool,
     reset_done: bool,
+    motion: Motion,
+    /// End times of the moves in the planner, oldest first.
+    planner: VecDeque<f64>,
 }
 
 impl SimPrinter {
@@ -204,6 +320,8 @@ impl SimPrinter {
             halted: false,
             disconnected: false,
             reset_done: false,
+            motion: Motion::default(),
+            planner: VecDeque::new(),
         };
         sim.boot();
         Ok(sim)
@@ -248,7 +366,7 @@ impl SimPrinter {
 
     /// How long the adapter may sleep before [`SimPrinter::tick`] matters.
     pub fn idle_for(&self) -> Duration {
-        if self.current.is_some() || self.auto_report_s > 0.0 {
+        if self.current.is_some() || self.auto_report_s > 0.0 || !self.planner.is_empty() {
             Duration::from_secs_f64((0.05 * self.config.time_scale).clamp(0.001, 0.05))
         } else {
             Duration::from_millis(50)
@@ -375,6 +493,8 @@ impl SimPrinter {
         self.bed.target = 0.0;
         self.auto_report_s = 0.0;
         self.out.clear();
+        self.motion = Motion::default();
+        self.planner.clear();
         self.boot();
     }
 
@@ -389,13 +509,20 @@ impl SimPrinter {
     fn execute(&mut self) -> bool {
         if let Some(running) = self.current.as_mut() {
             let t = self.clock;
+            while self.planner.front().is_some_and(|&end| end <= t) {
+                self.planner.pop_front();
+            }
             let done = match running.wait {
                 Wait::Until(end) => t >= end,
                 Wait::Hotend => self.hotend.actual >= self.hotend.target - 0.5,
                 Wait::Bed => self.bed.actual >= self.bed.target - 0.5,
+                Wait::Planner(_) => self.planner.len() < self.config.planner_blocks,
             };
             if done {
                 let running = self.current.take().expect("checked above");
+                if let Wait::Planner(seconds) = running.wait {
+                    self.plan(seconds);
+                }
                 self.finish(running.line, running.command, Vec::new());
                 return true;
             }
@@ -412,13 +539,29 @@ impl SimPrinter {
         }
         let Some((line, command)) = self.queue.pop_front() else { return false };
         let t = self.clock;
+        while self.planner.front().is_some_and(|&end| end <= t) {
+            self.planner.pop_front();
+        }
+        let move_s = self.motion.follow(&command).filter(|_| self.config.pace_moves);
+        // Homing, probing and dwelling wait for the moves before them.
+        let drained = if self.config.pace_moves { self.planner.back().map_or(t, |&end| end.max(t)) } else { t };
         let s_param = param(&command, 'S');
         let wait = match word(&command) {
-            "G28" => Some(Wait::Until(t + self.config.home_s)),
-            "G29" => Some(Wait::Until(t + self.config.probe_s)),
+            _ if move_s.is_some() => {
+                let seconds = move_s.unwrap_or(0.0).max(self.config.command_s);
+                if self.planner.len() < self.config.planner_blocks {
+                    self.plan(seconds);
+                    None
+                } else {
+                    Some(Wait::Planner(seconds))
+                }
+            }
+            "G28" => Some(Wait::Until(drained + self.config.home_s)),
+            "G29" => Some(Wait::Until(drained + self.config.probe_s)),
+            "M400" if self.config.pace_moves => Some(Wait::Until(drained)),
             "G4" => {
                 let secs = param(&command, 'P').map(|ms| ms / 1000.0).or(s_param).unwrap_or(0.0);
-                Some(Wait::Until(t + secs.max(0.0)))
+                Some(Wait::Until(drained + secs.max(0.0)))
             }
             "M109" => {
                 self.hotend.target = param(&command, 'S').or(param(&command, 'R')).unwrap_or(self.hotend.target);
@@ -428,6 +571,7 @@ impl SimPrinter {
                 self.bed.target = param(&command, 'S').or(param(&command, 'R')).unwrap_or(self.bed.target);
                 Some(Wait::Bed)
             }
+            _ if self.config.command_s > 0.0 => Some(Wait::Until(t + self.config.command_s)),
             _ => None,
         };
         if let Some(wait) = wait {
@@ -460,6 +604,17 @@ impl SimPrinter {
         finish_lines.push(ok_suffix);
         self.finish_with(line, command, finish_lines);
         true
+    }
+
+    /// Puts a move of `seconds` into the planner, after the ones there.
+    fn plan(&mut self, seconds: f64) {
+        let start = self.planner.back().map_or(self.clock, |&end| end.max(self.clock));
+        self.planner.push_back(start + seconds);
+    }
+
+    /// Seconds of moves still in the planner.
+    pub fn planned_s(&self) -> f64 {
+        self.planner.back().map_or(0.0, |&end| (end - self.clock).max(0.0))
     }
 
     fn finish(&mut self, line: Option<i64>, command: String, mut extra: Vec<String>) {
@@ -497,6 +652,10 @@ fn is_gcode_word(word: &str) -> bool {
     matches!(chars.next(), Some('G' | 'M' | 'T'))
         && !chars.as_str().is_empty()
         && chars.as_str().split('.').all(|p| !p.is_empty() && p.bytes().all(|b| b.is_ascii_digit()))
+}
+
+fn param_present(command: &str, letter: char) -> bool {
+    command.split_whitespace().skip(1).any(|w| w.starts_with(letter))
 }
 
 fn param(command: &str, letter: char) -> Option<f64> {

@@ -178,3 +178,37 @@ fn config_is_validated() {
     assert!(SimConfig { buffer: 0, ..SimConfig::default() }.validate().is_err());
     assert!(SimConfig { time_scale: 0.0, ..SimConfig::default() }.validate().is_err());
 }
+
+#[test]
+fn paced_moves_take_their_planned_time_through_the_planner() {
+    let mut b = Bench::new(SimConfig { pace_moves: true, planner_blocks: 2, buffer: 4, ..SimConfig::default() });
+    b.send(&frame(0, "M110 N0"), 0.0);
+    // 60 mm at 3600 mm/min: 1 s each. Two fit the planner and are answered at once.
+    assert_eq!(b.send(&frame(1, "G1 X60 F3600"), 0.0), ["ok"]);
+    assert_eq!(b.send(&frame(2, "G1 X0"), 0.0), ["ok"]);
+    assert!((b.sim.planned_s() - 2.0).abs() < 1e-9, "{}", b.sim.planned_s());
+    // The third waits for the first move to end.
+    assert!(b.send(&frame(3, "G91"), 0.0).contains(&"ok".to_owned()), "not a move: no wait");
+    assert!(b.send(&frame(4, "G1 X30 Y40"), 0.5).is_empty(), "the planner is full");
+    assert_eq!(b.at(1.01), ["ok"]);
+    // Relative now: 50 mm more at the same feedrate, after the 1 s still planned.
+    assert!((b.sim.planned_s() - (0.99 + 50.0 / 60.0)).abs() < 1e-6, "{}", b.sim.planned_s());
+    // A dwell waits for the planner to drain, then dwells.
+    assert!(b.send(&frame(5, "G4 P500"), 1.01).is_empty());
+    assert!(b.at(3.3).iter().all(|l| l != "ok"));
+    assert!(b.at(3.35).contains(&"ok".to_owned()));
+    // An extruder-only move is timed by its length; an arc by its arc length.
+    let mut motion = Motion::default();
+    assert_eq!(motion.follow("G1 E5 F300"), Some(1.0));
+    let half_circle = motion.follow("G2 X20 Y0 I10 J0 F600").unwrap();
+    assert!((half_circle - std::f64::consts::PI).abs() < 1e-9, "{half_circle}");
+}
+
+#[test]
+fn a_minimum_command_time_slows_every_command() {
+    let mut b = Bench::new(SimConfig { command_s: 0.5, ..SimConfig::default() });
+    b.send(&frame(0, "M110 N0"), 0.0);
+    assert!(b.at(0.6).contains(&"ok".to_owned()), "M110 itself took its half second");
+    assert!(b.send(&frame(1, "M104 S200"), 0.6).is_empty());
+    assert_eq!(b.at(1.11), ["ok"]);
+}
