@@ -162,6 +162,7 @@ async fn run(
 ) {
     let mut partial: Vec<u8> = Vec::new();
     let mut closing = false;
+    let mut reader_done = false;
     let mut traffic = Traffic::default();
     loop {
         let mut out = Vec::new();
@@ -192,12 +193,13 @@ async fn run(
             t.prints_finished += finished;
             t.prints_cancelled += cancelled;
         });
-        if closing || host.failure().is_some() {
+        // A failed host may still have something to write later (the heaters-off G-code once more).
+        if closing || (host.failure().is_some() && host.poll_timeout().is_none()) {
             break;
         }
         let deadline = host.poll_timeout().map(tokio::time::Instant::from_std);
         tokio::select! {
-            received = bytes.recv() => match received {
+            received = bytes.recv(), if !reader_done => match received {
                 Some(Ok(chunk)) => {
                     let now = Instant::now();
                     partial.extend_from_slice(&chunk);
@@ -212,8 +214,14 @@ async fn run(
                     partial.drain(..start);
                     partial.truncate(MAX_REPLY_BYTES);
                 }
-                Some(Err(e)) => host.disconnected(e.to_string()),
-                None => host.disconnected("the reader thread ended"),
+                Some(Err(e)) => {
+                    reader_done = true;
+                    host.disconnected(e.to_string());
+                }
+                None => {
+                    reader_done = true;
+                    host.disconnected("the reader thread ended");
+                }
             },
             command = commands.recv() => match command {
                 None | Some((Command::Close, _)) => closing = true,

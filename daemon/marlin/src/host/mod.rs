@@ -28,6 +28,10 @@ use crate::reply::{FirmwareError, HostAction, Reply, Temperatures};
 pub enum Failure {
     #[error("printer not responding: no answer to {pokes} status requests (M105) in {waited_s} s")]
     NotResponding { pokes: u32, waited_s: u64 },
+    #[error(
+        "the printer reports temperatures but has acknowledged no command for {waited_s} s; the print cannot go on"
+    )]
+    NotAccepting { waited_s: u64 },
     #[error("the printer's firmware restarted (it said `start`) mid-session; the print cannot continue")]
     FirmwareReset,
     #[error("the printer halted: {0}")]
@@ -142,6 +146,19 @@ struct InFlight {
     blocking: bool,
 }
 
+/// How the host learns temperatures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Reports {
+    /// Not asked for (no `temperature_report_s`), or not connected yet.
+    Off,
+    /// `M155` sent; an unsolicited report must come before this.
+    Awaiting(Option<Instant>),
+    /// The firmware reports by itself.
+    Auto,
+    /// The firmware has no auto-report: the host sends `M105` at this time.
+    Polling(Instant),
+}
+
 #[derive(Debug, Clone, PartialEq)]
 enum Link {
     /// `N0 M110 N0` sent (or about to be); waiting for its `ok`.
@@ -205,6 +222,15 @@ pub struct Host {
     events: VecDeque<Event>,
     temperatures: Option<Temperatures>,
     stats: Stats,
+    reports: Reports,
+    /// Last `ok` or resend request: a printer that only chatters is not taking commands.
+    last_answer: Instant,
+    /// The latest time the host was given.
+    clock: Instant,
+    /// The heaters-off G-code once more, at this time: lines that were on
+    /// their way when the firmware restarted draw errors, and Marlin flushes
+    /// its receive buffer on each, the first copy with it maybe.
+    safe_again: Option<(Instant, Vec<String>)>,
 }
 
 /// Counters for diagnostics and benchmarks.
@@ -258,6 +284,10 @@ impl Host {
             events: VecDeque::new(),
             temperatures: None,
             stats: Stats::default(),
+            reports: Reports::Off,
+            last_answer: now,
+            clock: now,
+            safe_again: None,
         };
         host.send_sync();
         Ok(host)
@@ -433,18 +463,29 @@ impl Host {
     /// When [`Host::handle_timeout`] must be called next, if ever.
     pub fn poll_timeout(&self) -> Option<Instant> {
         if matches!(self.link, Link::Dead(_)) {
-            return None;
+            return self.safe_again.as_ref().map(|(at, _)| *at);
         }
         let response = self.in_flight.front().map(|head| {
             let limit = if head.blocking { self.config.blocking_timeout } else { self.config.response_timeout };
             self.last_progress + limit
         });
         let settle = self.settling.as_ref().map(|s| s.quiet_until);
-        [response, self.deciding_until, self.sync_retry, settle].into_iter().flatten().min()
+        let reports = match self.reports {
+            Reports::Awaiting(deadline) => deadline,
+            Reports::Polling(at) => Some(at),
+            Reports::Off | Reports::Auto => None,
+        };
+        [response, self.deciding_until, self.sync_retry, settle, reports].into_iter().flatten().min()
     }
 
     pub fn handle_timeout(&mut self, now: Instant) {
+        self.clock = self.clock.max(now);
         if matches!(self.link, Link::Dead(_)) {
+            if self.safe_again.as_ref().is_some_and(|(at, _)| now >= *at)
+                && let Some((_, lines)) = self.safe_again.take()
+            {
+                self.urgent.extend(lines);
+            }
             return;
         }
         if self.sync_retry.is_some_and(|d| now >= d) && self.link == Link::Syncing {
@@ -460,6 +501,7 @@ impl Host {
             // No `ok` came right after the resend request: this firmware sends none.
             self.decide(ResendOk::Never);
         }
+        self.report_timers(now);
         if self.poll_timeout().is_some_and(|d| now >= d) && !self.in_flight.is_empty() {
             self.stalled(now, true);
         }
@@ -470,6 +512,11 @@ impl Host {
     /// `ok` lost, and poke with `M105`. The next numbered line tells the
     /// firmware's truth: accepted, or a resend.
     fn stalled(&mut self, now: Instant, counts_as_poke: bool) {
+        let unanswered = now.saturating_duration_since(self.last_answer);
+        if counts_as_poke && unanswered >= self.config.blocking_timeout {
+            self.die(Failure::NotAccepting { waited_s: unanswered.as_secs_f64().round() as u64 });
+            return;
+        }
         if counts_as_poke {
             if self.pokes >= self.config.max_pokes {
                 let waited_s = now.saturating_duration_since(self.silent_since).as_secs_f64().round() as u64;
@@ -498,6 +545,7 @@ impl Host {
 
     /// Feeds one line received from the printer.
     pub fn handle_line(&mut self, raw: &str, now: Instant) {
+        self.clock = self.clock.max(now);
         if matches!(self.link, Link::Dead(_)) {
             return;
         }
@@ -559,18 +607,32 @@ impl Host {
                     self.die(Failure::FirmwareReset);
                 }
             }
-            Reply::UnknownCommand(command) => self.events.push_back(Event::UnknownCommand(command)),
+            Reply::UnknownCommand(command) => {
+                if command.split_whitespace().next() == Some("M155") && self.reports != Reports::Off {
+                    tracing::debug!("the firmware has no temperature auto-report; polling with M105");
+                    self.reports = Reports::Polling(now);
+                }
+                self.events.push_back(Event::UnknownCommand(command));
+            }
             Reply::Action(action) => self.host_action(action, now),
             Reply::Temperatures(t) => {
                 if self.in_flight.front().is_some_and(|h| h.blocking) {
                     // Marlin reports temperatures instead of `busy` while it heats.
                     self.last_progress = now;
                 }
+                // The printer is there: pokes it answered this way were not
+                // lost on a dead link. (Not progress: a lost `ok` is still
+                // found by the timeout, however much the firmware chatters.)
+                self.pokes = 0;
+                if matches!(self.reports, Reports::Awaiting(_)) {
+                    self.reports = Reports::Auto;
+                }
                 self.temperatures = Some(t.clone());
                 self.events.push_back(Event::Temperatures(t));
             }
             Reply::Other(text) => self.events.push_back(Event::Message(text)),
         }
+        self.report_timers(now);
         self.pump(now);
     }
 
@@ -591,7 +653,34 @@ impl Host {
 
     fn progressed(&mut self, now: Instant) {
         self.last_progress = now;
+        self.last_answer = now;
         self.pokes = 0;
+    }
+
+    /// Starts waiting for auto-reports, or polls when they do not come.
+    fn report_timers(&mut self, now: Instant) {
+        let Some(interval) = self.config.temperature_report_s.map(|s| Duration::from_secs(u64::from(s.max(1)))) else {
+            return;
+        };
+        match self.reports {
+            Reports::Awaiting(None) => self.reports = Reports::Awaiting(Some(now + 3 * interval)),
+            Reports::Awaiting(Some(deadline)) if now >= deadline => {
+                tracing::debug!("no temperature auto-report came; polling with M105");
+                self.reports = Reports::Polling(now);
+                self.report_timers(now);
+            }
+            Reports::Polling(at) if now >= at && self.link == Link::Ready => {
+                self.reports = Reports::Polling(now + interval);
+                // One poll at a time, and none while a blocking command runs:
+                // the firmware reports temperatures by itself then.
+                let waiting =
+                    self.pending.iter().any(|p| p == "M105") || self.in_flight.front().is_some_and(|h| h.blocking);
+                if !waiting {
+                    self.pending.push_back("M105".to_owned());
+                }
+            }
+            _ => {}
+        }
     }
 
     fn decide(&mut self, mode: ResendOk) {
@@ -624,6 +713,7 @@ impl Host {
                 self.events.push_back(Event::Connected);
                 if let Some(s) = self.config.temperature_report_s {
                     self.pending.push_front(format!("M155 S{s}"));
+                    self.reports = Reports::Awaiting(None);
                 }
             }
             return;
@@ -723,6 +813,12 @@ impl Host {
         self.transmit.clear();
         self.pending.clear();
         self.in_flight.clear();
+        if matches!(failure, Failure::FirmwareReset | Failure::ResendOutOfRange { .. } | Failure::NotAccepting { .. }) {
+            // The firmware still listens: make the machine safe, unnumbered
+            // (Marlin runs a line without N whatever line it expects).
+            self.urgent.extend(self.config.cancel_gcode.iter().cloned());
+            self.safe_again = Some((self.clock + self.config.resend_ok_window, self.config.cancel_gcode.clone()));
+        }
         self.events.push_back(Event::Failed(failure));
     }
 

@@ -243,8 +243,131 @@ fn resend_of_a_line_never_sent_is_an_error() {
         "{events:?}"
     );
     assert!(s.host.failure().is_some());
+    // The firmware still listens: the machine is made safe, outside the numbered stream.
+    assert_eq!(s.sent(), HostConfig::default().cancel_gcode);
     s.reply("ok");
     assert!(s.sent().is_empty(), "nothing more is sent after the failure");
+}
+
+#[test]
+fn resend_of_a_line_no_longer_kept_fails_clearly_and_sends_no_wrong_line() {
+    let mut s = Script::connected(HostConfig { history: 16, ..quiet() });
+    let commands: Vec<String> = (0..100).map(|i| format!("G1 X{i}")).collect();
+    s.job(&commands.iter().map(String::as_str).collect::<Vec<_>>());
+    for _ in 0..60 {
+        assert_eq!(s.sent_lines().len(), 1);
+        s.reply("ok");
+    }
+    s.sent();
+    s.reply("Resend: 3");
+    let failure = s.host.failure().cloned().expect("the print fails");
+    assert!(matches!(failure, Failure::ResendOutOfRange { requested: 3, .. }), "{failure:?}");
+    assert!(failure.to_string().contains("resend line 3"), "{failure}");
+    let sent = s.sent();
+    assert!(sent.iter().all(|l| !l.starts_with('N')), "no numbered line after the failure: {sent:?}");
+    assert_eq!(sent, HostConfig::default().cancel_gcode);
+}
+
+#[test]
+fn a_dropped_line_with_send_ahead_is_resent_on_the_next_lines_error_not_the_timeout() {
+    let mut s = Script::connected(HostConfig {
+        flow: FlowControl::SendAhead { window: 4 },
+        resend_ok: ResendOk::Expected,
+        response_timeout: Duration::from_secs(10),
+        ..quiet()
+    });
+    s.job(&["G1 X1", "G1 X2", "G1 X3", "G1 X4", "G1 X5"]);
+    assert_eq!(numbers(&s.sent_lines()), [1, 2, 3, 4]);
+    s.reply("ok"); // line 1
+    assert_eq!(numbers(&s.sent_lines()), [5]);
+    // Line 2 never reached the firmware: line 3 is refused, and Marlin flushes 4 and 5.
+    s.reply("Error:Line Number is not Last Line Number+1, Last Line: 1");
+    s.reply("Resend: 2");
+    s.reply("ok");
+    s.wait(ms(150));
+    assert_eq!(numbers(&s.sent_lines()), [2, 3, 4, 5], "resent within the settle time, not after 10 s");
+    for _ in 0..4 {
+        s.reply("ok");
+    }
+    assert!(s.events().contains(&Event::PrintFinished));
+    assert_eq!(s.host.stats().stalls, 0, "no timeout was needed");
+}
+
+#[test]
+fn pokes_answered_by_temperature_reports_are_not_a_dead_printer() {
+    let mut s = Script::connected(HostConfig {
+        flow: FlowControl::SendAhead { window: 4 },
+        response_timeout: ms(1000),
+        max_pokes: 3,
+        ..quiet()
+    });
+    s.job(&["G1 X1", "G1 X2"]);
+    s.sent();
+    for _ in 0..6 {
+        s.wait(ms(1001));
+        assert!(s.sent_lines().iter().any(|(_, c)| c == "M105"), "poked");
+        // The firmware answers with a bare report (its `ok` came apart, or never comes).
+        s.reply("T:20.0 /0.0 B:20.0 /0.0 @:0 B@:0");
+    }
+    assert!(s.host.failure().is_none(), "{:?}", s.host.failure());
+}
+
+#[test]
+fn a_printer_that_only_chatters_fails_after_the_blocking_timeout_and_is_made_safe() {
+    let mut s = Script::connected(HostConfig { response_timeout: ms(1000), blocking_timeout: ms(5000), ..quiet() });
+    s.job(&["G1 X1"]);
+    s.sent();
+    for _ in 0..6 {
+        s.wait(ms(1001));
+        s.reply("T:20.0 /0.0 B:20.0 /0.0 @:0 B@:0");
+    }
+    let failure = s.host.failure().cloned().expect("fails");
+    assert!(matches!(failure, Failure::NotAccepting { .. }), "{failure:?}");
+    let sent = s.sent();
+    assert!(sent.ends_with(&HostConfig::default().cancel_gcode), "{sent:?}");
+}
+
+#[test]
+fn firmware_without_auto_report_is_polled_with_m105() {
+    let now = Instant::now();
+    let mut s = Script { host: Host::new(HostConfig::default(), now).unwrap(), now };
+    s.sent();
+    s.reply("ok");
+    assert_eq!(s.sent_lines(), vec![(1, "M155 S2".into())]);
+    s.reply("echo:Unknown command: \"M155 S2\"");
+    s.reply("ok");
+    assert_eq!(s.sent_lines(), vec![(2, "M105".into())], "polled at once");
+    s.reply("ok T:20.0 /0.0 B:20.0 /0.0 @:0 B@:0");
+    s.wait(ms(1000));
+    assert!(s.sent().is_empty());
+    s.wait(ms(1001));
+    assert_eq!(s.sent_lines(), vec![(3, "M105".into())], "and every 2 s");
+}
+
+#[test]
+fn auto_report_that_never_comes_falls_back_to_polling() {
+    let now = Instant::now();
+    let mut s = Script { host: Host::new(HostConfig::default(), now).unwrap(), now };
+    s.sent();
+    s.reply("ok");
+    assert_eq!(s.sent_lines(), vec![(1, "M155 S2".into())]);
+    s.reply("ok");
+    s.wait(ms(5900));
+    assert!(s.sent().is_empty(), "three intervals' grace");
+    s.wait(ms(200));
+    assert_eq!(s.sent_lines(), vec![(2, "M105".into())]);
+
+    // A firmware that does report is never polled.
+    let mut s = Script { host: Host::new(HostConfig::default(), now).unwrap(), now };
+    s.sent();
+    s.reply("ok");
+    s.sent();
+    s.reply("ok");
+    s.reply("T:20.0 /0.0 B:20.0 /0.0 @:0 B@:0");
+    for _ in 0..10 {
+        s.wait(ms(1000));
+    }
+    assert!(s.sent().is_empty());
 }
 
 #[test]
@@ -358,6 +481,8 @@ fn firmware_reset_mid_print_stops_and_reports() {
     s.sent();
     s.reply("start");
     assert!(s.events().contains(&Event::Failed(Failure::FirmwareReset)));
+    // Heaters off, unnumbered: the rebooted firmware expects line numbers from scratch.
+    assert_eq!(s.sent(), HostConfig::default().cancel_gcode);
     s.reply("ok");
     assert!(s.sent().is_empty());
     assert!(matches!(s.host.start_print(PrintJob::default(), s.now), Err(RequestError::Dead(_))));
