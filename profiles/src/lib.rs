@@ -24,9 +24,10 @@ pub use error::{NotFound, ProfileError, ProfileErrors};
 pub use fabrication::Fabrication;
 pub use material::{Cooling, Exposure, Filament, FilamentTemperatures, Material, Mechanical, Resin, Sheet};
 pub use printer::{
-    Bed, DisplayOrientation, Extruder, FdmPrinter, Firmware, FirmwareFlavor, GCODE_PLACEHOLDERS, GcodeTemplates,
-    InfillPattern, LaserBed, LaserCutter, LaserMaterial, LaserOperation, Layers, MachineLimits, OperationColors,
-    PrintDefaults, Printer, Retraction, SlaDisplay, SlaLayers, SlaPrinter, SlaSupports, SlaTiming, Speeds,
+    Bed, DisplayOrientation, Extruder, FdmPrinter, Firmware, FirmwareFlavor, FlowControl, GCODE_PLACEHOLDERS,
+    GcodeTemplates, InfillPattern, LaserBed, LaserCutter, LaserMaterial, LaserOperation, Layers, MachineLimits,
+    OperationColors, PrintDefaults, Printer, Retraction, SlaDisplay, SlaLayers, SlaPrinter, SlaSupports, SlaTiming,
+    Speeds,
 };
 pub use source::Source;
 

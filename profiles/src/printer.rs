@@ -36,6 +36,20 @@ pub struct Firmware {
     pub command_buffer_lines: u32,
     /// Marlin's MAX_CMD_SIZE: longer framed lines are truncated by the firmware.
     pub max_line_bytes: u32,
+    /// How the host streams: `send_ahead` (default) keeps up to
+    /// `command_buffer_lines` lines in flight and counts the `ok`s, so a lost
+    /// line is caught by the next line's error at once; `ping_pong` sends one
+    /// line and waits for its `ok`, for firmware whose buffer size is unknown.
+    #[serde(default)]
+    pub flow_control: FlowControl,
+}
+
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FlowControl {
+    #[default]
+    SendAhead,
+    PingPong,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

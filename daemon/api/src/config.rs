@@ -65,9 +65,14 @@ pub struct PrinterConfig {
     /// Serial speed; default from the profile.
     #[serde(default)]
     pub baud: Option<u32>,
-    /// For `sim`: time the simulator takes per command, in milliseconds.
+    /// For `sim`: time the simulator takes at least per command, in milliseconds.
     #[serde(default)]
     pub sim_ms_per_line: Option<u64>,
+    /// For `sim`: moves take their planned time from the G-code's feedrates,
+    /// this many times faster than real (1 = real time, 60 = an hour's print
+    /// in a minute). Default: moves take no time.
+    #[serde(default)]
+    pub sim_speed: Option<f64>,
     /// The filament loaded (a material profile name, `pla`); jobs for
     /// another material wait for another printer. Default: not said, any.
     #[serde(default)]
@@ -149,6 +154,14 @@ impl Config {
             if !seen.insert(&p.name) {
                 return Err(format!("printers[{i}].name: `{}` is listed twice", p.name));
             }
+            if let Some(speed) = p.sim_speed
+                && !(speed.is_finite() && (0.01..=1e6).contains(&speed))
+            {
+                return Err(format!("printers[{i}].sim_speed: must be between 0.01 and 1000000, got {speed}"));
+            }
+            if p.sim_ms_per_line.is_some_and(|ms| ms > 60_000) {
+                return Err(format!("printers[{i}].sim_ms_per_line: at most 60000 ms"));
+            }
         }
         Ok(())
     }
@@ -162,6 +175,7 @@ impl Config {
                 port: "sim".into(),
                 baud: None,
                 sim_ms_per_line: None,
+                sim_speed: None,
                 material: None,
             }]
         } else {
@@ -171,7 +185,10 @@ impl Config {
 }
 
 impl PrinterConfig {
-    pub fn sim_delay(&self) -> Duration {
-        Duration::from_millis(self.sim_ms_per_line.unwrap_or(2))
+    pub fn sim_pace(&self) -> crate::marlin::SimPace {
+        crate::marlin::SimPace {
+            speed: self.sim_speed,
+            per_command: Duration::from_millis(self.sim_ms_per_line.unwrap_or(0)),
+        }
     }
 }

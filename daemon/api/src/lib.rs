@@ -14,7 +14,6 @@ pub mod printer;
 pub mod routes;
 pub mod scheduler;
 pub mod server;
-pub mod sim;
 pub mod upload;
 
 pub use config::{Config, PrinterConfig};

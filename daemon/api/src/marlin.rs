@@ -1,12 +1,16 @@
-//! Real printers: our printer task contract (see [`crate::printer`]) on top
-//! of `dualtile-marlin`'s print driver, which owns the serial port and does
-//! the Marlin host protocol (line numbers, resends, timeouts, pause/resume
-//! and the cancel G-code).
+//! Every FDM printer of the farm: our printer task contract (see
+//! [`crate::printer`]) on top of `dualtile-marlin`'s print driver, which owns
+//! the link and does the Marlin host protocol (line numbers, checksums,
+//! resends, timeouts, pause/resume and the cancel G-code). The link is a
+//! serial port for a real printer and an in-memory pipe to the simulated
+//! Marlin firmware for a `sim` one: the same code path either way.
 use std::time::{Duration, Instant};
 
 use dualtile_marlin::driver::{self, Printer};
+use dualtile_marlin::sim::SimConfig;
+use dualtile_marlin::sim::memory::{self, SimLog};
 use dualtile_marlin::transport::Transport;
-use dualtile_marlin::{Event, HostConfig, PrintJob};
+use dualtile_marlin::{Event, Failure, FlowControl, HostConfig, PrintJob};
 use dualtile_profiles::FdmPrinter;
 use tokio::sync::{broadcast, mpsc, watch};
 
@@ -20,6 +24,12 @@ use crate::printer::{
 pub fn host_config(profile: &FdmPrinter) -> Result<HostConfig, String> {
     let mut config = HostConfig::default();
     config.max_line_bytes = profile.firmware.max_line_bytes as usize;
+    config.flow = match profile.firmware.flow_control {
+        dualtile_profiles::FlowControl::SendAhead => {
+            FlowControl::SendAhead { window: profile.firmware.command_buffer_lines as usize }
+        }
+        dualtile_profiles::FlowControl::PingPong => FlowControl::PingPong,
+    };
     for (field, template, target) in [
         ("gcode.pause", &profile.gcode.pause, &mut config.pause_gcode),
         ("gcode.resume", &profile.gcode.resume, &mut config.resume_gcode),
@@ -54,6 +64,52 @@ pub fn spawn(
     Ok(handle)
 }
 
+/// How a `sim` printer behaves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimPace {
+    /// `Some(k)`: moves take their planned time from the G-code's feedrates,
+    /// divided by `k` (1 is real time). `None`: moves take no time.
+    pub speed: Option<f64>,
+    /// Every command takes at least this long.
+    pub per_command: Duration,
+}
+
+/// The simulated firmware for `profile`: its command buffer and line limit,
+/// paced as asked.
+pub fn sim_config(profile: &FdmPrinter, pace: SimPace) -> SimConfig {
+    let mut sim = SimConfig::default();
+    sim.buffer = profile.firmware.command_buffer_lines as usize;
+    sim.max_line_bytes = profile.firmware.max_line_bytes as usize;
+    // Unpaced, homing and heating still take a (short) time, so a test sees the busy protocol.
+    sim.time_scale = pace.speed.map_or(0.01, |k| 1.0 / k);
+    sim.pace_moves = pace.speed.is_some();
+    sim.command_s = (pace.per_command.as_secs_f64() / sim.time_scale).min(60.0);
+    sim
+}
+
+/// Start a printer task on a new simulated Marlin printer; its log of
+/// executed lines is returned with the handle.
+pub fn spawn_sim(
+    setup: PrinterSetup,
+    config: HostConfig,
+    sim: SimConfig,
+    reports: mpsc::Sender<Report>,
+) -> Result<(PrinterHandle, SimLog), String> {
+    let (transport, simulator) = memory::spawn(sim).map_err(|e| format!("simulated printer: {e}"))?;
+    let log = simulator.log();
+    let handle = spawn(setup, Box::new(transport), config, reports).map_err(|e| e.to_string())?;
+    Ok((handle, log))
+}
+
+/// Failures that leave the job's result unknown rather than wrong: the
+/// printer went away under it.
+fn outcome_of(failure: &Failure) -> Outcome {
+    match failure {
+        Failure::FirmwareReset | Failure::Disconnected(_) => Outcome::Interrupted(failure.to_string()),
+        _ => Outcome::Failed(failure.to_string()),
+    }
+}
+
 const PROGRESS_EVERY: Duration = Duration::from_millis(250);
 
 async fn run(
@@ -75,7 +131,7 @@ async fn run(
             s.progress = 0.0;
             s.state = if clear { PrinterState::Idle } else { PrinterState::AwaitingClear };
             s.message = match outcome {
-                Outcome::Failed(m) => Some(m.clone()),
+                Outcome::Failed(m) | Outcome::Interrupted(m) => Some(m.clone()),
                 _ if !clear => Some("clear the bed, then confirm".into()),
                 _ => None,
             };
@@ -131,7 +187,7 @@ async fn run(
                     Event::PrintCancelled => Some(Outcome::Cancelled),
                     Event::Failed(failure) => {
                         status.send_modify(|s| s.message = Some(failure.to_string()));
-                        Some(Outcome::Failed(failure.to_string()))
+                        Some(outcome_of(&failure))
                     }
                     Event::Paused => { status.send_modify(|s| s.state = PrinterState::Paused); None }
                     Event::Resumed => { status.send_modify(|s| s.state = PrinterState::Printing); None }
@@ -140,7 +196,7 @@ async fn run(
                 if let Some(outcome) = outcome
                     && let Some(job) = current.take()
                 {
-                    let failed = matches!(outcome, Outcome::Failed(_));
+                    let failed = matches!(outcome, Outcome::Failed(_) | Outcome::Interrupted(_));
                     finish(&status, &outcome);
                     if failed && telemetry.borrow().failure.is_some() {
                         status.send_modify(|s| s.state = PrinterState::Offline);
@@ -182,7 +238,7 @@ async fn run(
         }
     }
     if let Some(job) = current {
-        let outcome = Outcome::Failed("the printer connection ended".into());
+        let outcome = Outcome::Interrupted("the printer connection ended".into());
         let _ = reports.send(Report::Finished { printer: setup.name.clone(), job, outcome }).await;
     }
     printer.close().await;

@@ -434,6 +434,9 @@ impl Scheduler {
             Outcome::Failed(message) => {
                 self.step(id, JobState::Failed, Change::message(message)).await;
             }
+            Outcome::Interrupted(message) => {
+                self.step(id, JobState::Interrupted, Change::message(message)).await;
+            }
         }
     }
 

@@ -18,8 +18,8 @@ use crate::events::Event;
 use crate::pipeline::Pipeline;
 use crate::printer::{self, PrinterHandle, PrinterSetup, PrinterState, PrinterStatus};
 use crate::scheduler::{Scheduler, Shared};
-use crate::sim::{SimLink, SimLog};
 use crate::{octoprint, routes};
+use dualtile_marlin::sim::memory::SimLog;
 
 /// Everything `start` needs.
 #[derive(Debug)]
@@ -83,7 +83,7 @@ impl App {
 pub struct Running {
     pub addr: SocketAddr,
     pub recovery: Recovery,
-    /// What each simulated printer received, by printer name.
+    /// What each simulated printer's firmware executed, by printer name.
     pub sim_logs: BTreeMap<String, SimLog>,
     stop: watch::Sender<bool>,
     server: tokio::task::JoinHandle<std::io::Result<()>>,
@@ -144,13 +144,14 @@ pub async fn start(options: Options, pipeline: Arc<dyn Pipeline>) -> Result<Runn
             port: config.port.clone(),
             bed_mm: [profile.bed.size_x_mm, profile.bed.size_y_mm, profile.bed.max_height_mm],
             material: config.material.clone(),
-            cancel_gcode: profile.cancel_gcode().to_owned(),
             auto_clear: config.port == "sim",
         };
         let handle = if config.port == "sim" {
-            let link = SimLink::new(config.sim_delay());
-            sim_logs.insert(config.name.clone(), link.log());
-            printer::spawn(setup, link, reports_tx.clone())
+            let host = crate::marlin::host_config(profile).map_err(err)?;
+            let sim = crate::marlin::sim_config(profile, config.sim_pace());
+            let (handle, log) = crate::marlin::spawn_sim(setup, host, sim, reports_tx.clone()).map_err(err)?;
+            sim_logs.insert(config.name.clone(), log);
+            handle
         } else {
             serial_printer(setup, profile, config, reports_tx.clone())
         };

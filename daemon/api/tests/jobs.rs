@@ -45,7 +45,14 @@ async fn a_print_job_goes_queued_ready_printing_done_and_every_command_reaches_t
     assert_eq!(job["printer"], "sim");
     assert_eq!(job["progress"], 1.0);
     assert_eq!(job["artifacts"], serde_json::json!(["part.gcode"]));
-    assert_eq!(daemon.sim_log("sim"), commands(&text));
+    // The simulated firmware executed every G-code line exactly once, in
+    // order, each under its own line number: the Marlin protocol carried it.
+    let executed: Vec<_> =
+        daemon.sim_executed("sim").into_iter().filter(|e| !common::is_protocol(&e.command)).collect();
+    let executed_commands: Vec<String> = executed.iter().map(|e| e.command.clone()).collect();
+    assert_eq!(executed_commands, commands(&text));
+    let numbers: Vec<i64> = executed.iter().map(|e| e.line.expect("every job line is numbered")).collect();
+    assert!(numbers.windows(2).all(|w| w[0] < w[1]), "line numbers not increasing: {numbers:?}");
 
     // The event stream told the same story, in order.
     let mut seen = Vec::new();
@@ -257,7 +264,8 @@ async fn stopping_the_daemon_mid_print_sends_the_cancel_gcode_and_marks_the_job_
     running.unwrap().shutdown().await;
     let cancel =
         commands(dualtile_profiles::ProfileSet::builtin().unwrap().fdm_printer("prusa-mk3s").unwrap().cancel_gcode());
-    assert!(log.lines().ends_with(&cancel), "no cancel G-code at shutdown");
+    let log: Vec<String> = log.commands().into_iter().filter(|c| !common::is_protocol(c)).collect();
+    assert!(log.ends_with(&cancel), "no cancel G-code at shutdown");
     let (store, recovery) = dualtile_queue::Store::open(&data).unwrap();
     assert!(recovery.interrupted.is_empty(), "the stop should have recorded the job itself: {recovery:?}");
     let job = store.get(id).unwrap();

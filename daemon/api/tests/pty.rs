@@ -24,6 +24,7 @@ fn serial(name: &str, sim: &PtySimulator) -> PrinterConfig {
         port: sim.path().display().to_string(),
         baud: None,
         sim_ms_per_line: None,
+        sim_speed: None,
         material: None,
     }
 }

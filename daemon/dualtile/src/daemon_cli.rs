@@ -80,4 +80,9 @@ pub struct RunArgs {
     /// Folder for the job's artifacts [default: ./<job name>-out].
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Print on a simulated printer whose moves take their planned time from
+    /// the G-code's feedrates, this many times faster than real (1 = real
+    /// time). Without it, moves take no time.
+    #[arg(long, value_name = "K")]
+    pub sim_speed: Option<f64>,
 }

@@ -98,7 +98,10 @@ fn run_prints_a_gcode_file_locally_and_refuses_a_design_job_clearly() {
     std::fs::write(&part, "M104 S200\nG28\nG1 X10 Y10 ; a move\n").unwrap();
     let output = dualtile(&["run", part.to_str().unwrap()], None);
     assert!(output.status.success(), "{}", text(&output.stderr));
-    assert!(text(&output.stdout).contains("3 commands"), "{}", text(&output.stdout));
+    // The summary comes from the Marlin protocol the print went through.
+    let stdout = text(&output.stdout);
+    assert!(stdout.contains("3 lines acknowledged"), "{stdout}");
+    assert!(stdout.contains("sent with line numbers and checksums, 0 resends"), "{stdout}");
 
     let spec = dir.path().join("camel.toml");
     std::fs::write(

@@ -81,14 +81,14 @@ fn ctrl_c_during_the_computation_stops_the_stage_and_publishes_nothing() {
 fn ctrl_c_during_a_print_sends_the_cancel_gcode_and_exits_non_zero() {
     let dir = tempfile::tempdir().unwrap();
     let part = dir.path().join("part.gcode");
-    // Half a minute of dwells between the moves: the print is surely running when Ctrl-C comes.
+    // Half a minute of dwells between the moves at real pace: the print is surely running when Ctrl-C comes.
     let mut text = String::from("M104 S215\nM140 S60\nG28\n");
     for i in 0..300 {
         let _ = writeln!(text, "G1 X{} Y{} E0.01\nG4 P100", i % 200, i / 200);
     }
     std::fs::write(&part, text).unwrap();
     let mut child = Command::new(env!("CARGO_BIN_EXE_dualtile"))
-        .args(["run"])
+        .args(["run", "--sim-speed", "1"])
         .arg(&part)
         .env_remove("RUST_LOG")
         .stdout(Stdio::piped())

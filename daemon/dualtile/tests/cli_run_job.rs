@@ -21,9 +21,11 @@ fn the_camel_dog_job_runs_end_to_end_and_streams_to_the_simulator() {
     assert!(report["print"]["time_s"].as_f64().unwrap() > 0.0, "{report}");
     assert!(report["print"]["filament_g"].as_f64().unwrap() > 0.0, "{report}");
     let gcode = std::fs::read_to_string(out.path().join("print.gcode")).unwrap();
-    // Every command of the file reached the simulator: the count it reports.
+    // Every command of the file was acknowledged by the simulated firmware
+    // through the Marlin protocol: the count it reports.
     let commands = gcode.lines().map(|l| l.split(';').next().unwrap_or("").trim()).filter(|l| !l.is_empty()).count();
-    assert!(stdout.contains(&format!("{commands} commands")), "{commands} commands expected in:\n{stdout}");
+    assert!(stdout.contains(&format!("{commands} lines acknowledged")), "{commands} lines expected in:\n{stdout}");
+    assert!(stdout.contains("sent with line numbers and checksums"), "{stdout}");
     for name in ["panel.stl", "tiling.json", "layers.png"] {
         assert!(out.path().join(name).is_file(), "{name}");
     }

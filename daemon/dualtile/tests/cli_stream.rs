@@ -106,8 +106,12 @@ fn a_printer_reset_fails_the_stream() {
     assert_eq!(output.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(stderr.contains("firmware restarted"), "{stderr}");
-    let last = sim.executed().last().cloned().unwrap();
-    assert!(last.0.parse::<i64>().unwrap() < 100, "nothing executed after the reset: {last:?}");
+    // Nothing numbered ran after the reset; the heaters-off G-code did, unnumbered.
+    let executed = sim.executed();
+    let numbered: Vec<i64> = executed.iter().filter_map(|(n, _)| n.parse().ok()).collect();
+    assert!(numbered.iter().all(|&n| n < 100), "nothing executed after the reset: {numbered:?}");
+    let after: Vec<&str> = executed.iter().rev().take_while(|(n, _)| n == "-").map(|(_, c)| c.as_str()).collect();
+    assert!(after.contains(&"M104 S0"), "heaters off after the reset: {executed:?}");
 }
 
 #[test]

@@ -25,6 +25,7 @@ pub fn sim(name: &str, ms_per_line: u64) -> PrinterConfig {
         port: "sim".into(),
         baud: None,
         sim_ms_per_line: Some(ms_per_line),
+        sim_speed: None,
         material: None,
     }
 }
@@ -80,8 +81,15 @@ impl Daemon {
         format!("{}{path}", self.base)
     }
 
+    /// What the simulated firmware of `printer` executed, with the line numbers it came under.
+    pub fn sim_executed(&self, printer: &str) -> Vec<dualtile_marlin::sim::Executed> {
+        self.running.as_ref().unwrap().sim_logs[printer].executed()
+    }
+
+    /// The G-code the simulated firmware of `printer` executed, without the
+    /// host protocol's own commands (line-number reset, temperature reports).
     pub fn sim_log(&self, printer: &str) -> Vec<String> {
-        self.running.as_ref().unwrap().sim_logs[printer].lines()
+        self.sim_executed(printer).into_iter().map(|e| e.command).filter(|c| !is_protocol(c)).collect()
     }
 
     pub async fn get(&self, path: &str, key: Option<&str>) -> (u16, Value) {
@@ -175,7 +183,13 @@ pub fn gcode(lines: usize) -> String {
 
 /// The G-code commands a printer should receive for `text`.
 pub fn commands(text: &str) -> Vec<String> {
-    text.lines().map(dualtile_api::printer::strip_comment).filter(|l| !l.is_empty()).map(str::to_owned).collect()
+    dualtile_marlin::host::gcode_lines(text)
+}
+
+/// Commands the host sends on its own: `M110` (line numbers), `M155`
+/// (temperature auto-report) and `M105` (status pokes and polls).
+pub fn is_protocol(command: &str) -> bool {
+    matches!(command.split_whitespace().next(), Some("M110" | "M155" | "M105"))
 }
 
 pub fn state(job: &Value) -> &str {

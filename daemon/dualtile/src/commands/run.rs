@@ -7,11 +7,12 @@
 use std::io::IsTerminal as _;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use anyhow::Context as _;
-use dualtile_api::printer::{self, Command, Outcome, PrinterSetup, Report as PrinterReport};
-use dualtile_api::sim::SimLink;
+use dualtile_marlin::PrintJob;
+use dualtile_marlin::driver::{self, Command, PrintError, Printer};
+use dualtile_marlin::sim::memory;
 use dualtile_pipeline::{Cancel, Control, DesignSpec, Inputs, PipelineError, Progress, Report, Stage};
 use dualtile_profiles::ProfileSet;
 use dualtile_queue::JobSpec;
@@ -24,18 +25,24 @@ use crate::failure::Failure;
 const DEFAULT_PRINT_PROFILE: &str = "prusa-mk3s";
 
 pub fn run(args: RunArgs) -> Result<(), Failure> {
+    if let Some(k) = args.sim_speed
+        && !(k.is_finite() && (0.01..=1e6).contains(&k))
+    {
+        return Err(Failure::user(format!("--sim-speed must be between 0.01 and 1000000, got {k}")));
+    }
+    let speed = args.sim_speed;
     let name = args.job.file_name().and_then(|n| n.to_str()).unwrap_or("").to_owned();
     if dualtile_queue::spec::has_gcode_extension(&name) {
-        return print_locally(&args.job, DEFAULT_PRINT_PROFILE).map(|_| ());
+        return print_locally(&args.job, DEFAULT_PRINT_PROFILE, speed).map(|_| ());
     }
     let text = std::fs::read_to_string(&args.job).map_err(|e| Failure::user(format!("{}: {e}", args.job.display())))?;
     let spec = JobSpec::parse(&text).map_err(|e| Failure::user(prefixed(&args.job, &e.to_string())))?;
     let folder = args.job.parent().map_or_else(|| PathBuf::from("."), PathBuf::from);
     match spec {
-        JobSpec::Print(p) => print_locally(&folder.join(&p.gcode), DEFAULT_PRINT_PROFILE).map(|_| ()),
+        JobSpec::Print(p) => print_locally(&folder.join(&p.gcode), DEFAULT_PRINT_PROFILE, speed).map(|_| ()),
         JobSpec::Design(d) => {
             let out = args.out.unwrap_or_else(|| PathBuf::from(format!("{}-out", slug(&d.name))));
-            design(&args.job, &d, &folder, &out)
+            design(&args.job, &d, &folder, &out, speed)
         }
     }
 }
@@ -44,7 +51,7 @@ fn prefixed(job: &Path, errors: &str) -> String {
     errors.lines().map(|l| format!("{}: {l}", job.display())).collect::<Vec<_>>().join("\n")
 }
 
-fn design(job: &Path, spec: &DesignSpec, folder: &Path, out: &Path) -> Result<(), Failure> {
+fn design(job: &Path, spec: &DesignSpec, folder: &Path, out: &Path, speed: Option<f64>) -> Result<(), Failure> {
     let profiles = ProfileSet::builtin().map_err(Failure::user)?;
     let stages = dualtile_pipeline::plan(spec, &profiles).map_err(|e| Failure::user(prefixed(job, &e.to_string())))?;
     let bars = StageBars::new(&stages);
@@ -67,7 +74,7 @@ fn design(job: &Path, spec: &DesignSpec, folder: &Path, out: &Path) -> Result<()
         let Some(gcode) = report.gcode() else {
             return Err(Failure::user("the job asks to print, but its target made no G-code"));
         };
-        print_locally(&out.join(gcode), &spec.profile)?;
+        print_locally(&out.join(gcode), &spec.profile, speed)?;
     }
     Ok(())
 }
@@ -207,24 +214,23 @@ fn slug(name: &str) -> String {
     name.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '-' }).collect()
 }
 
-/// Stream a G-code file to an in-process simulated printer of `profile`;
-/// returns the commands executed and the seconds taken.
-fn print_locally(gcode: &Path, profile: &str) -> Result<(usize, f64), Failure> {
+/// Stream a G-code file to an in-process simulated Marlin printer of
+/// `profile`, through the same host protocol and driver as a USB printer
+/// (line numbers, checksums, resends); returns the lines the printer
+/// acknowledged and the seconds taken.
+fn print_locally(gcode: &Path, profile: &str, speed: Option<f64>) -> Result<(usize, f64), Failure> {
     if !gcode.is_file() {
         return Err(Failure::user(format!("{}: no such G-code file", gcode.display())));
     }
     let profiles = ProfileSet::builtin().map_err(Failure::user)?;
     let fdm = profiles.fdm_printer(profile).map_err(Failure::user)?;
-    let cancel_gcode = fdm.cancel_gcode().to_owned();
-    let setup = PrinterSetup {
-        name: "sim".into(),
-        profile: profile.into(),
-        port: "sim".into(),
-        bed_mm: [fdm.bed.size_x_mm, fdm.bed.size_y_mm, fdm.bed.max_height_mm],
-        material: None,
-        cancel_gcode: cancel_gcode.clone(),
-        auto_clear: true,
-    };
+    let config = dualtile_api::marlin::host_config(fdm).map_err(Failure::user)?;
+    let pace = dualtile_api::marlin::SimPace { speed, per_command: Duration::ZERO };
+    let sim = dualtile_api::marlin::sim_config(fdm, pace);
+    let text = std::fs::read_to_string(gcode).map_err(|e| Failure::user(format!("{}: {e}", gcode.display())))?;
+    let job = PrintJob::from_gcode(&text, config.max_line_bytes)
+        .map_err(|e| Failure::user(format!("{}: {e}", gcode.display())))?;
+    let cancel_gcode = config.cancel_gcode.clone();
     let terminal = std::io::stderr().is_terminal();
     let bar = if terminal { ProgressBar::new(1000) } else { ProgressBar::hidden() };
     bar.set_style(
@@ -234,72 +240,69 @@ fn print_locally(gcode: &Path, profile: &str) -> Result<(usize, f64), Failure> {
     );
     bar.set_prefix("print");
     let runtime = tokio::runtime::Builder::new_current_thread().enable_all().build().context("runtime")?;
-    let gcode = gcode.to_owned();
     runtime.block_on(async move {
-        let (reports_tx, mut reports) = tokio::sync::mpsc::channel(64);
-        let link = SimLink::new(Duration::ZERO);
-        let log = link.log();
-        let handle = printer::spawn(setup, link, reports_tx);
-        let started = Instant::now();
+        let (transport, simulator) = memory::spawn(sim).map_err(Failure::user)?;
+        let printer = Printer::spawn(Box::new(transport), config).context("starting the printer driver")?;
         let mut sigint = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::interrupt())
             .context("listening for Ctrl-C")?;
-        handle.send(Command::Start { job: 0, gcode: gcode.clone() }).await;
         let mut shown = -1;
+        let on_progress = |p: &dualtile_marlin::Progress| {
+            bar.set_position((p.percent * 10.0) as u64);
+            let tenth = (p.percent / 10.0) as i32;
+            if !terminal && tenth > shown {
+                shown = tenth;
+                eprintln!("printing on the simulated {profile}: {:>3}%", tenth * 10);
+            }
+        };
         let mut interrupted = false;
-        loop {
-            let report = tokio::select! {
-                report = reports.recv() => report,
-                _ = sigint.recv() => {
-                    if interrupted {
-                        eprintln!("interrupted again: exiting without waiting for the printer");
-                        std::process::exit(130);
-                    }
-                    interrupted = true;
-                    eprintln!("interrupted: cancelling the print (the printer's cancel G-code turns the heaters off)…");
-                    handle.send(Command::Cancel).await;
-                    continue;
-                }
-            };
-            let Some(report) = report else { break };
-            match report {
-                PrinterReport::Progress { progress, .. } => {
-                    bar.set_position((progress * 1000.0) as u64);
-                    let tenth = (progress * 10.0) as i32;
-                    if !terminal && tenth > shown {
-                        shown = tenth;
-                        eprintln!("printing on the simulated {profile}: {:>3}%", tenth * 10);
-                    }
-                }
-                PrinterReport::Finished { outcome, .. } => {
-                    bar.finish();
-                    return match outcome {
-                        Outcome::Done => {
-                            let seconds = started.elapsed().as_secs_f64();
-                            let commands = log.lines().len();
-                            println!(
-                                "printed {} on the simulated {profile}: {commands} commands in {seconds:.1} s",
-                                gcode.display()
-                            );
-                            Ok((commands, seconds))
+        let result = {
+            let print = driver::print(&printer, job, Duration::from_millis(100), on_progress);
+            tokio::pin!(print);
+            loop {
+                tokio::select! {
+                    result = &mut print => break result,
+                    _ = sigint.recv() => {
+                        if interrupted {
+                            eprintln!("interrupted again: exiting without waiting for the printer");
+                            std::process::exit(130);
                         }
-                        Outcome::Cancelled if interrupted => {
-                            Err(Failure::Interrupted(cancel_message(&log.lines(), &cancel_gcode)))
-                        }
-                        Outcome::Cancelled => Err(Failure::user("the print was cancelled")),
-                        Outcome::Failed(m) => Err(Failure::user(m)),
-                    };
+                        interrupted = true;
+                        eprintln!("interrupted: cancelling the print (the printer's cancel G-code turns the heaters off)…");
+                        let _ = printer.request(Command::Cancel).await;
+                    }
                 }
             }
+        };
+        bar.finish();
+        printer.close().await;
+        let executed = simulator.stop();
+        match result {
+            Ok(summary) => {
+                let seconds = summary.elapsed.as_secs_f64();
+                println!(
+                    "printed {} on the simulated {profile}: {} lines acknowledged in {seconds:.1} s \
+                     ({} sent with line numbers and checksums, {} resends, {} stalls; protocol lines included)",
+                    gcode.display(),
+                    summary.lines,
+                    summary.stats.transmitted,
+                    summary.stats.resends,
+                    summary.stats.stalls,
+                );
+                Ok((summary.lines, seconds))
+            }
+            Err(PrintError::Cancelled) if interrupted => {
+                let commands: Vec<String> = executed.into_iter().map(|e| e.command).collect();
+                Err(Failure::Interrupted(cancel_message(&commands, &cancel_gcode)))
+            }
+            Err(e) => Err(Failure::user(format!("print failed: {e}"))),
         }
-        Err(Failure::Internal(anyhow::anyhow!("the simulated printer stopped without a report")))
     })
 }
 
-/// What an interrupted print did, from what the simulated printer received:
+/// What an interrupted print did, from what the simulated firmware executed:
 /// the cancel G-code's commands must be the last it executed.
-fn cancel_message(received: &[String], cancel_gcode: &str) -> String {
-    let cancel: Vec<&str> = cancel_gcode.lines().map(printer::strip_comment).filter(|l| !l.is_empty()).collect();
-    let tail: Vec<&str> = received.iter().rev().take(cancel.len()).rev().map(String::as_str).collect();
+fn cancel_message(executed: &[String], cancel: &[String]) -> String {
+    let tail: Vec<&str> = executed.iter().rev().take(cancel.len()).rev().map(String::as_str).collect();
     if !cancel.is_empty() && tail == cancel {
         format!("the print was cancelled; the printer received its cancel G-code ({})", cancel.join(", "))
     } else {

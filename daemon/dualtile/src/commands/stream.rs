@@ -6,7 +6,6 @@ use std::time::Duration;
 use anyhow::Context as _;
 use clap::Args;
 use dualtile_marlin::driver::{self, Command, PrintError, Printer};
-use dualtile_marlin::host::gcode_lines;
 use dualtile_marlin::transport::SerialTransport;
 use dualtile_marlin::{FlowControl, HostConfig, PrintJob, Progress};
 use dualtile_profiles::{FdmPrinter, Printer as Machine};
@@ -29,9 +28,14 @@ pub struct StreamArgs {
     /// Also load profiles from this file or folder.
     #[arg(long)]
     pub profiles_dir: Option<PathBuf>,
-    /// Keep up to the firmware's command buffer in flight instead of one line at a time.
-    #[arg(long)]
+    /// Keep up to the firmware's command buffer in flight instead of one line
+    /// at a time (the default with a `--profile`, whose
+    /// `firmware.command_buffer_lines` sets the window; 4 without one).
+    #[arg(long, conflicts_with = "ping_pong")]
     pub send_ahead: bool,
+    /// One line at a time, each waiting for its `ok` (the default without a `--profile`).
+    #[arg(long)]
+    pub ping_pong: bool,
     /// Seconds without an answer before the printer is poked with M105.
     #[arg(long, default_value_t = 10.0)]
     pub timeout_s: f64,
@@ -68,32 +72,21 @@ fn fdm_profile(args: &StreamArgs, name: &str) -> Result<FdmPrinter, Failure> {
 }
 
 fn host_config(args: &StreamArgs, profile: Option<&FdmPrinter>) -> Result<HostConfig, Failure> {
-    let mut config = HostConfig::default();
     if !(args.timeout_s.is_finite() && (0.1..=3600.0).contains(&args.timeout_s)) {
         return Err(Failure::user(format!("--timeout-s must be between 0.1 and 3600, got {}", args.timeout_s)));
     }
+    // The profile's flow control, line limit and pause/resume/cancel G-code, as the daemon uses them.
+    let mut config = match profile {
+        Some(p) => dualtile_api::marlin::host_config(p).map_err(Failure::user)?,
+        None => HostConfig::default(),
+    };
     config.response_timeout = Duration::from_secs_f64(args.timeout_s);
     let window = profile.map_or(4, |p| p.firmware.command_buffer_lines as usize);
     if args.send_ahead {
         config.flow = FlowControl::SendAhead { window };
     }
-    if let Some(p) = profile {
-        config.max_line_bytes = p.firmware.max_line_bytes as usize;
-        for (field, template, target) in [
-            ("gcode.pause", &p.gcode.pause, &mut config.pause_gcode),
-            ("gcode.resume", &p.gcode.resume, &mut config.resume_gcode),
-            ("gcode.cancel", &p.gcode.cancel, &mut config.cancel_gcode),
-        ] {
-            let lines = gcode_lines(template);
-            if let Some(line) = lines.iter().find(|l| l.contains('{')) {
-                return Err(Failure::user(format!(
-                    "profile {field}: `{line}` has a placeholder, which only the G-code writer can fill in"
-                )));
-            }
-            if field != "gcode.cancel" || !lines.is_empty() {
-                *target = lines;
-            }
-        }
+    if args.ping_pong {
+        config.flow = FlowControl::PingPong;
     }
     config.validate().map_err(Failure::user)?;
     Ok(config)
