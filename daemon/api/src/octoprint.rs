@@ -5,8 +5,11 @@
 //! answer has an `api` field and a `text` starting with "OctoPrint"; it then
 //! posts multipart fields `print` ("true"/"false"), `path` (the folder, often
 //! empty) and `file` (with its file name), with the key in `X-Api-Key`.
-//! Others add `select`. Every upload becomes a print job in the queue:
-//! the queue, not the slicer, decides when it prints.
+//! Others add `select`. Every upload becomes a print job. With `print=true`
+//! (or `select=true`: OctoPrint selects a file to print it next) the job is
+//! queued, and the queue, not the slicer, decides when it prints; without
+//! either (PrusaSlicer's "Upload", Cura's default) it is stored `held` until a
+//! person starts it (`POST /api/jobs/{id}/start`).
 use std::sync::Arc;
 
 use axum::Json;
@@ -17,7 +20,7 @@ use dualtile_queue::{JobSpec, PrintSpec};
 
 use crate::auth::Caller;
 use crate::error::ApiError;
-use crate::routes::accept;
+use crate::routes::accept_as;
 use crate::server::App;
 use crate::upload::{Staged, next_field, text_field};
 
@@ -42,6 +45,7 @@ pub async fn upload(
     let mut multipart = multipart.map_err(|e| ApiError::new(StatusCode::UNSUPPORTED_MEDIA_TYPE, e.body_text()))?;
     let mut staged = Staged::new(app.staging().await?);
     let mut file = None;
+    let mut print = false;
     while let Some(field) = next_field(&mut multipart).await? {
         match field.name().unwrap_or("") {
             "file" => {
@@ -64,8 +68,10 @@ pub async fn upload(
             "select" | "print" => {
                 let name = field.name().unwrap_or("").to_owned();
                 let value = text_field(field, &name).await?;
-                if !matches!(value.trim(), "true" | "false") {
-                    return Err(ApiError::bad(name, format!("expected `true` or `false`, got `{value}`")));
+                match value.trim() {
+                    "true" => print = true,
+                    "false" => {}
+                    _ => return Err(ApiError::bad(name, format!("expected `true` or `false`, got `{value}`"))),
                 }
             }
             // Cura and OctoPrint clients may send these; they mean nothing here.
@@ -91,7 +97,7 @@ pub async fn upload(
         material: None,
     });
     spec.validate()?;
-    let job = accept(&app, &caller, spec, Some(staged)).await?;
+    let job = accept_as(&app, &caller, spec, Some(staged), !print).await?;
     let location = format!("/api/jobs/{}", job.id);
     let body = serde_json::json!({
         "done": true,

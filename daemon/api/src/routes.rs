@@ -43,6 +43,17 @@ pub struct JobDetail {
 /// Accept a validated spec with its staged files: the job is durable when
 /// this returns.
 pub async fn accept(app: &App, caller: &Caller, spec: JobSpec, staged: Option<Staged>) -> Result<Job, ApiError> {
+    accept_as(app, caller, spec, staged, false).await
+}
+
+/// [`accept`], storing the job `held` (waiting for `POST /api/jobs/{id}/start`) when `held`.
+pub async fn accept_as(
+    app: &App,
+    caller: &Caller,
+    spec: JobSpec,
+    staged: Option<Staged>,
+    held: bool,
+) -> Result<Job, ApiError> {
     let uploaded: Vec<String> = staged.as_ref().map(|s| s.files.clone()).unwrap_or_default();
     let required: Vec<String> = spec.required_files().into_iter().map(str::to_owned).collect();
     for file in &required {
@@ -63,7 +74,7 @@ pub async fn accept(app: &App, caller: &Caller, spec: JobSpec, staged: Option<St
         app.check_design(d)?;
     }
     let files = staged.map(Staged::keep);
-    let new = NewJob { spec, owner: caller.0.name.clone(), files: files.clone() };
+    let new = NewJob { spec, owner: caller.0.name.clone(), files: files.clone(), held };
     let result = app.shared.db(move |s| s.insert(&new)).await;
     if result.is_err()
         && let Some(files) = files
@@ -177,6 +188,25 @@ pub async fn cancel(
     // cancelled job, never a resumed one.
     let _ = app.shared.notices.send(Notice::Cancelled(id)).await;
     app.shared.job_event(&job);
+    Ok(Json(detail(&job, Vec::new())))
+}
+
+/// `POST /api/jobs/{id}/start`: a person starts a held job (an upload that
+/// did not ask to print); it joins the queue.
+pub async fn start(
+    State(app): State<Arc<App>>,
+    caller: Caller,
+    Path(id): Path<i64>,
+) -> Result<Json<JobDetail>, ApiError> {
+    let job = app.shared.db(move |s| s.get(id)).await?;
+    caller.check_manage(&job)?;
+    if job.state != JobState::Held {
+        return Err(ApiError::conflict(format!("job {id} is {}; only a held job can be started", job.state)));
+    }
+    let message = format!("started by {}", caller.0.name);
+    let job = app.shared.db(move |s| s.transition(id, JobState::Queued, Change::message(message))).await?;
+    app.shared.job_event(&job);
+    app.shared.wake.notify_one();
     Ok(Json(detail(&job, Vec::new())))
 }
 

@@ -242,6 +242,7 @@ pub fn router(app: Arc<App>, max_upload_bytes: usize) -> Router {
         .route("/api/jobs", post(routes::submit).get(routes::list))
         .route("/api/jobs/{id}", get(routes::show))
         .route("/api/jobs/{id}/cancel", post(routes::cancel))
+        .route("/api/jobs/{id}/start", post(routes::start))
         .route("/api/jobs/{id}/retry", post(routes::retry))
         .route("/api/jobs/{id}/move", post(routes::reorder))
         .route("/api/jobs/{id}/artifacts/{name}", get(routes::artifact))

@@ -59,6 +59,43 @@ async fn prusaslicer_upload_becomes_a_print_job() {
     daemon.stop().await;
 }
 
+/// PrusaSlicer's "Upload" (and Cura's default) sends `print=false`: the
+/// file is stored as a held job that prints only once a person starts it;
+/// `select=true` alone queues it like `print=true`.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn an_upload_without_print_is_held_until_a_person_starts_it() {
+    let daemon = Daemon::start(vec![sim("sim", 0)]).await;
+    let text = gcode(20);
+    let upload = |print: &'static str, select: &'static str, name: &'static str| {
+        let form = Form::new()
+            .text("print", print)
+            .text("select", select)
+            .part("file", file(name, text.as_bytes(), "application/octet-stream"));
+        daemon.send_form(daemon.http.post(daemon.url("/api/files/local")), form, None)
+    };
+    let (status, body) = upload("false", "false", "held.gcode").await;
+    assert_eq!(status, 201, "{body}");
+    let held = body["job"]["id"].as_i64().unwrap();
+    assert_eq!(body["job"]["state"], "held", "{body}");
+    tokio::time::sleep(std::time::Duration::from_millis(800)).await;
+    let (_, job) = daemon.get(&format!("/api/jobs/{held}"), None).await;
+    assert_eq!(state(&job), "held", "an upload that did not ask to print waits: {job}");
+    assert!(daemon.sim_log("sim").is_empty(), "nothing was printed");
+
+    let (status, body) = upload("false", "true", "selected.gcode").await;
+    assert_eq!(status, 201, "{body}");
+    let selected = body["job"]["id"].as_i64().unwrap();
+    daemon.wait_job(selected, None, |j| state(j) == "done").await;
+    assert_eq!(state(&daemon.get(&format!("/api/jobs/{held}"), None).await.1), "held");
+
+    let (status, job) = daemon.post(&format!("/api/jobs/{held}/start"), None).await;
+    assert_eq!((status, state(&job)), (200, "queued"), "{job}");
+    daemon.wait_job(held, None, |j| state(j) == "done").await;
+    let (status, body) = daemon.post(&format!("/api/jobs/{held}/start"), None).await;
+    assert_eq!(status, 409, "a done job cannot be started: {body}");
+    daemon.stop().await;
+}
+
 /// Every hostile or broken submission gets a 4xx with a JSON error, and
 /// nothing of it is stored.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

@@ -9,6 +9,9 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum JobState {
+    /// Stored and waiting for a person to start it (an upload that did not
+    /// ask to print, like PrusaSlicer's "Upload" or Cura's default).
+    Held,
     /// Accepted and durable; waiting for a worker (design) or a printer (print).
     Queued,
     /// A worker is running the pipeline stages.
@@ -26,7 +29,8 @@ pub enum JobState {
 }
 
 impl JobState {
-    pub const ALL: [Self; 8] = [
+    pub const ALL: [Self; 9] = [
+        Self::Held,
         Self::Queued,
         Self::Computing,
         Self::Ready,
@@ -39,6 +43,7 @@ impl JobState {
 
     pub fn as_str(self) -> &'static str {
         match self {
+            Self::Held => "held",
             Self::Queued => "queued",
             Self::Computing => "computing",
             Self::Ready => "ready",
@@ -58,19 +63,19 @@ impl JobState {
 
     /// Whether `self -> to` is a legal step.
     pub fn can_become(self, to: Self) -> bool {
-        use JobState::{Cancelled, Computing, Done, Failed, Interrupted, Printing, Queued, Ready};
+        use JobState::{Cancelled, Computing, Done, Failed, Held, Interrupted, Printing, Queued, Ready};
         matches!(
             (self, to),
             // Cancel is allowed from every live state.
-            (Queued | Computing | Ready | Printing, Cancelled)
+            (Held | Queued | Computing | Ready | Printing, Cancelled)
                 | (Queued, Computing | Ready | Failed)
                 // Back to queued: a restart found the computation half done.
                 | (Computing, Ready | Done | Failed | Queued)
                 | (Ready, Printing | Failed)
                 // Printing -> ready: one copy finished, more to print.
                 | (Printing, Done | Failed | Interrupted | Ready)
-                // Retry: an explicit, user-requested fresh start.
-                | (Failed | Cancelled | Interrupted, Queued)
+                // Retry: an explicit, user-requested fresh start; or a person starts a held job.
+                | (Failed | Cancelled | Interrupted | Held, Queued)
         )
     }
 
@@ -115,6 +120,16 @@ mod tests {
                 assert_eq!(from.can_become(to), expected, "{from} -> {to}");
             }
         }
+    }
+
+    #[test]
+    fn a_held_job_only_starts_or_is_cancelled_and_nothing_comes_back_to_held() {
+        for to in JobState::ALL {
+            let expected = matches!(to, JobState::Queued | JobState::Cancelled);
+            assert_eq!(JobState::Held.can_become(to), expected, "held -> {to}");
+            assert!(!to.can_become(JobState::Held), "{to} -> held");
+        }
+        assert!(!JobState::Held.is_terminal());
     }
 
     #[test]

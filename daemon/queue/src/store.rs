@@ -66,6 +66,8 @@ pub struct NewJob {
     pub spec: JobSpec,
     pub owner: String,
     pub files: Option<PathBuf>,
+    /// Store it `held` (waiting for a person to start it) instead of `queued`.
+    pub held: bool,
 }
 
 #[derive(Debug, Clone, Default)]
@@ -186,8 +188,10 @@ impl Store {
         Ok(recovery)
     }
 
-    /// Insert a validated job in state `queued`. When this returns the job is
-    /// on disk, its uploaded files in place.
+    /// Insert a validated job in state `queued` (or `held`, see
+    /// [`NewJob::held`]). When this returns the job is on disk, its uploaded
+    /// files in place. States are stored as their words, so a new state
+    /// needs no change to an existing database.
     pub fn insert(&self, new: &NewJob) -> Result<Job, StoreError> {
         let spec_json = serde_json::to_string(&new.spec).map_err(|e| StoreError::User(e.to_string()))?;
         let now = now_ms();
@@ -195,7 +199,7 @@ impl Store {
         let tx = conn.transaction()?;
         tx.execute(
             "INSERT INTO jobs (name, owner, kind, spec, state, copies, priority, position, created_ms, updated_ms)
-             VALUES (?1, ?2, ?3, ?4, 'queued', ?5, ?6, 0, ?7, ?7)",
+             VALUES (?1, ?2, ?3, ?4, ?8, ?5, ?6, 0, ?7, ?7)",
             params![
                 new.spec.name(),
                 new.owner,
@@ -203,7 +207,8 @@ impl Store {
                 spec_json,
                 new.spec.copies(),
                 new.spec.priority(),
-                now
+                now,
+                if new.held { JobState::Held } else { JobState::Queued }.as_str(),
             ],
         )?;
         let id = tx.last_insert_rowid();
@@ -463,7 +468,7 @@ mod tests {
     }
 
     fn insert(store: &Store, name: &str) -> Job {
-        store.insert(&NewJob { spec: print_spec(name), owner: "ann".into(), files: None }).unwrap()
+        store.insert(&NewJob { spec: print_spec(name), owner: "ann".into(), files: None, held: false }).unwrap()
     }
 
     #[test]
@@ -485,6 +490,26 @@ mod tests {
         assert_eq!(store.get(computing).unwrap().state, JobState::Queued);
         assert_eq!(store.get(queued).unwrap().state, JobState::Queued);
         assert_eq!(store.list(&JobFilter::default()).unwrap().len(), 3);
+    }
+
+    #[test]
+    fn a_held_job_stays_held_across_a_restart_until_started() {
+        let dir = tempfile::tempdir().unwrap();
+        // A database made before `held` existed opens, and its jobs keep their states.
+        let (store, _) = Store::open(dir.path()).unwrap();
+        let old = insert(&store, "old").id;
+        let held =
+            store.insert(&NewJob { spec: print_spec("h"), owner: "ann".into(), files: None, held: true }).unwrap();
+        assert_eq!(held.state, JobState::Held);
+        drop(store);
+        let (store, recovery) = Store::open(dir.path()).unwrap();
+        assert_eq!(recovery, Recovery::default(), "recovery leaves a held job alone");
+        assert_eq!(store.get(held.id).unwrap().state, JobState::Held);
+        assert_eq!(store.get(old).unwrap().state, JobState::Queued);
+        let queued = JobFilter { state: Some(JobState::Queued), ..JobFilter::default() };
+        assert_eq!(store.list(&queued).unwrap().iter().map(|j| j.id).collect::<Vec<_>>(), [old]);
+        assert!(store.transition(held.id, JobState::Printing, Change::default()).is_err());
+        assert_eq!(store.transition(held.id, JobState::Queued, Change::default()).unwrap().state, JobState::Queued);
     }
 
     #[test]
@@ -523,7 +548,9 @@ mod tests {
         std::fs::write(dir.path().join("jobs/1/stale.gcode"), "old").unwrap();
         let staging = store.staging_dir(dir.path()).unwrap().keep();
         std::fs::write(staging.join("part.gcode"), "G28\n").unwrap();
-        let job = store.insert(&NewJob { spec: print_spec("a"), owner: "ann".into(), files: Some(staging) }).unwrap();
+        let job = store
+            .insert(&NewJob { spec: print_spec("a"), owner: "ann".into(), files: Some(staging), held: false })
+            .unwrap();
         assert_eq!(job.id, 1);
         assert_eq!(store.artifacts().list(1), ["part.gcode"]);
     }
