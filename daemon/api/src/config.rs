@@ -35,6 +35,32 @@ pub struct Config {
     /// For the client commands: the server URL and key.
     #[serde(default)]
     pub client: ClientConfig,
+    /// The dashboard's sessions.
+    #[serde(default)]
+    pub web: WebConfig,
+}
+
+/// `[web]`: the dashboard's session cookie.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WebConfig {
+    /// Hours a sign-in lasts (default 12).
+    #[serde(default = "twelve")]
+    pub session_hours: u64,
+    /// Send the cookie only over HTTPS (`Secure`): set this when the
+    /// dashboard is reached through a TLS proxy. Default false (plain HTTP on a LAN).
+    #[serde(default)]
+    pub secure_cookie: bool,
+}
+
+impl Default for WebConfig {
+    fn default() -> Self {
+        Self { session_hours: 12, secure_cookie: false }
+    }
+}
+
+fn twelve() -> u64 {
+    12
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]
@@ -93,6 +119,7 @@ impl Default for Config {
             printers: Vec::new(),
             users: Vec::new(),
             client: ClientConfig::default(),
+            web: WebConfig::default(),
         }
     }
 }
@@ -120,6 +147,9 @@ impl Config {
         }
         if self.max_upload_mb == 0 || self.max_upload_mb > 16 * 1024 {
             return Err(format!("max_upload_mb: must be 1 to 16384, got {}", self.max_upload_mb));
+        }
+        if self.web.session_hours == 0 || self.web.session_hours > 24 * 365 {
+            return Err(format!("web.session_hours: must be 1 to 8760, got {}", self.web.session_hours));
         }
         let mut names = std::collections::BTreeSet::new();
         let mut hashes = std::collections::BTreeSet::new();
@@ -151,6 +181,13 @@ impl Config {
             }
         }
         Ok(())
+    }
+
+    pub fn web_options(&self) -> crate::web::session::WebOptions {
+        crate::web::session::WebOptions {
+            session_ttl: Duration::from_secs(self.web.session_hours * 3600),
+            secure_cookie: self.web.secure_cookie,
+        }
     }
 
     /// The printers to run: the configured ones, or one simulator.

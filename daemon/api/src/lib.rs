@@ -2,7 +2,8 @@
 //!
 //! [`server::start`] opens the persistent queue, starts one task per printer
 //! and the scheduler, and serves the JSON API (plus the OctoPrint upload
-//! subset that slicers use) until [`server::Running::shutdown`].
+//! subset that slicers use) and the dashboard ([`web`]) until
+//! [`server::Running::shutdown`].
 pub mod auth;
 pub mod config;
 pub mod error;
@@ -16,6 +17,7 @@ pub mod scheduler;
 pub mod server;
 pub mod sim;
 pub mod upload;
+pub mod web;
 
 pub use config::{Config, PrinterConfig};
 pub use pipeline::{Fabrication, Pipeline};

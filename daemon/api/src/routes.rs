@@ -3,13 +3,14 @@ use std::convert::Infallible;
 use std::sync::Arc;
 
 use axum::Json;
-use axum::body::Body;
 use axum::extract::{FromRequest, Multipart, Path, Query, Request, State};
 use axum::http::{HeaderMap, StatusCode, header};
 use axum::response::sse::{Event as SseEvent, KeepAlive, Sse};
 use axum::response::{IntoResponse, Response};
 use dualtile_queue::store::Change;
 use dualtile_queue::{Job, JobFilter, JobSpec, JobState, NewJob};
+
+use crate::events::Event;
 use serde::{Deserialize, Serialize};
 use tokio_stream::StreamExt as _;
 
@@ -29,6 +30,20 @@ pub struct JobSummary(pub Job);
 impl From<&Job> for JobSummary {
     fn from(job: &Job) -> Self {
         Self(job.clone())
+    }
+}
+
+impl JobSummary {
+    /// The line as `caller` may see it: a member sees every job's place in
+    /// the queue (owner, state, printer, progress) but the name and message
+    /// of their own jobs only; admins see everything.
+    pub fn for_caller(job: &Job, caller: &Caller) -> Self {
+        let mut line = job.clone();
+        if !caller.may_manage(job) {
+            line.name = String::new();
+            line.message = None;
+        }
+        Self(line)
     }
 }
 
@@ -135,7 +150,7 @@ pub struct ListQuery {
 
 pub async fn list(
     State(app): State<Arc<App>>,
-    _caller: Caller,
+    caller: Caller,
     query: Result<Query<ListQuery>, axum::extract::rejection::QueryRejection>,
 ) -> Result<Json<serde_json::Value>, ApiError> {
     let Query(q) = query.map_err(|e| ApiError::bad("query", e.body_text()))?;
@@ -148,16 +163,17 @@ pub async fn list(
     }
     let filter = JobFilter { state, owner: q.owner, kind: q.kind, printer: q.printer, limit: q.limit };
     let jobs = app.shared.db(move |s| s.list(&filter)).await?;
-    let jobs: Vec<JobSummary> = jobs.into_iter().map(JobSummary).collect();
+    let jobs: Vec<JobSummary> = jobs.iter().map(|j| JobSummary::for_caller(j, &caller)).collect();
     Ok(Json(serde_json::json!({ "jobs": jobs })))
 }
 
 pub async fn show(
     State(app): State<Arc<App>>,
-    _caller: Caller,
+    caller: Caller,
     Path(id): Path<i64>,
 ) -> Result<Json<JobDetail>, ApiError> {
     let (job, artifacts) = app.shared.db(move |s| Ok((s.get(id)?, s.artifacts().list(id)))).await?;
+    caller.check_manage(&job)?;
     Ok(Json(detail(&job, artifacts)))
 }
 
@@ -225,53 +241,16 @@ pub async fn reorder(
     Ok(Json(detail(&job, Vec::new())))
 }
 
+/// A job's file with its real content type (pictures inline, the rest as
+/// downloads), byte ranges and a sandboxing CSP: see [`crate::web::files`].
 pub async fn artifact(
     State(app): State<Arc<App>>,
     caller: Caller,
     Path((id, name)): Path<(i64, String)>,
+    request: Request,
 ) -> Result<Response, ApiError> {
-    let job = app.shared.db(move |s| s.get(id)).await?;
-    caller.check_manage(&job)?;
-    let lookup = name.clone();
-    let path = app
-        .shared
-        .db(move |s| s.artifacts().path(id, &lookup).map_err(|e| dualtile_queue::StoreError::User(e.to_string())))
-        .await
-        .map_err(|e| ApiError::not_found(e.to_string()))?;
-    let file = tokio::fs::File::open(&path).await.map_err(ApiError::internal)?;
-    let body = Body::from_stream(file_stream(file));
-    let disposition = format!("attachment; filename=\"{}\"", name.replace(['"', '\\'], "_"));
-    Ok((
-        [(header::CONTENT_TYPE, "application/octet-stream".to_owned()), (header::CONTENT_DISPOSITION, disposition)],
-        body,
-    )
-        .into_response())
-}
-
-/// A file as a stream of chunks, without loading it whole.
-fn file_stream(
-    mut file: tokio::fs::File,
-) -> impl tokio_stream::Stream<Item = std::io::Result<axum::body::Bytes>> + Send + 'static {
-    use tokio::io::AsyncReadExt as _;
-    let (tx, rx) = tokio::sync::mpsc::channel(4);
-    tokio::spawn(async move {
-        let mut buf = vec![0u8; 64 * 1024];
-        loop {
-            match file.read(&mut buf).await {
-                Ok(0) => break,
-                Ok(n) => {
-                    if tx.send(Ok(axum::body::Bytes::copy_from_slice(&buf[..n]))).await.is_err() {
-                        break;
-                    }
-                }
-                Err(e) => {
-                    let _ = tx.send(Err(e)).await;
-                    break;
-                }
-            }
-        }
-    });
-    tokio_stream::wrappers::ReceiverStream::new(rx)
+    let (path, uploaded) = crate::web::files::job_file_path(&app, &caller.0, id, &name).await?;
+    Ok(crate::web::files::serve(&path, &name, uploaded, request).await)
 }
 
 pub async fn printers(State(app): State<Arc<App>>, _caller: Caller) -> Json<serde_json::Value> {
@@ -346,12 +325,19 @@ pub async fn queue_action(
 
 pub async fn events(
     State(app): State<Arc<App>>,
-    _caller: Caller,
-) -> Sse<impl tokio_stream::Stream<Item = Result<SseEvent, Infallible>>> {
-    let events = tokio_stream::wrappers::BroadcastStream::new(app.shared.events.subscribe()).filter_map(|event| {
+    caller: Caller,
+) -> Result<Sse<impl tokio_stream::Stream<Item = Result<SseEvent, Infallible>>>, ApiError> {
+    // Subscribe first, then read the owners: a job made in between is in
+    // both, never in neither.
+    let receiver = app.shared.events.subscribe();
+    let owners: std::collections::HashMap<i64, String> =
+        app.shared.db(|s| s.list(&JobFilter::default())).await?.into_iter().map(|j| (j.id, j.owner)).collect();
+    let mut owners = owners;
+    let events = tokio_stream::wrappers::BroadcastStream::new(receiver).filter_map(move |event| {
         // A slow reader that lagged behind skips events; it can re-read the
         // state from /api/jobs.
         let event = event.ok()?;
+        let event = visible(event, &caller, &mut owners);
         let data = serde_json::to_string(&event).ok()?;
         Some(Some(SseEvent::default().event(event.name()).data(data)))
     });
@@ -359,12 +345,37 @@ pub async fn events(
     // open responses, and this one would otherwise never end.
     let stop = tokio_stream::wrappers::WatchStream::new(app.stop.clone()).filter(|stop| *stop).map(|_| None);
     let stream = events.merge(stop).take_while(Option::is_some).filter_map(|e| e.map(Ok));
-    Sse::new(stream).keep_alive(KeepAlive::default())
+    Ok(Sse::new(stream).keep_alive(KeepAlive::default()))
 }
 
-pub async fn not_found(headers: HeaderMap) -> ApiError {
+/// An event as `caller` may see it: another member's job without its name,
+/// message or stage (as in `GET /api/jobs`). `owners` follows the jobs seen.
+fn visible(event: Event, caller: &Caller, owners: &mut std::collections::HashMap<i64, String>) -> Event {
+    match event {
+        Event::Job { job } => {
+            owners.insert(job.0.id, job.0.owner.clone());
+            Event::Job { job: Box::new(JobSummary::for_caller(&job.0, caller)) }
+        }
+        Event::Progress { job, printer, progress, stage, stage_progress } => {
+            let mine = caller.0.admin || owners.get(&job).is_some_and(|o| *o == caller.0.name);
+            if mine {
+                Event::Progress { job, printer, progress, stage, stage_progress }
+            } else {
+                Event::Progress { job, printer, progress, stage: None, stage_progress: None }
+            }
+        }
+        printer @ Event::Printer { .. } => printer,
+    }
+}
+
+/// Unknown paths: JSON under `/api`, a page elsewhere.
+pub async fn not_found(uri: axum::http::Uri, headers: HeaderMap) -> Response {
     let _ = headers;
-    ApiError::not_found("no such API path")
+    if uri.path().starts_with("/api") {
+        ApiError::not_found("no such API path").into_response()
+    } else {
+        crate::web::pages::message_page(None, StatusCode::NOT_FOUND, "Not found", "There is no page here.")
+    }
 }
 
 #[cfg(test)]
@@ -420,7 +431,7 @@ mod tests {
         let text = serde_json::to_string(&detail(&job, vec!["bracket.gcode".into()])).unwrap();
         let spec = serde_json::to_string(&job.spec).unwrap();
         assert_eq!(text, format!(r#"{SUMMARY},"spec":{spec},"artifacts":["bracket.gcode"]}}"#));
-        let event = serde_json::to_string(&crate::events::Event::job(&job)).unwrap();
+        let event = serde_json::to_string(&Event::job(&job)).unwrap();
         assert_eq!(event, format!(r#"{{"type":"job","job":{SUMMARY}}}}}"#));
     }
 }

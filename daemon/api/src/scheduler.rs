@@ -116,6 +116,41 @@ impl Needs {
     }
 }
 
+/// What `job`'s G-code asks of a printer (profile, material, where it extrudes).
+async fn read_needs(shared: &Shared, job: &Job) -> Needs {
+    let (gcode_name, profile, material) = match &job.spec {
+        JobSpec::Print(p) => (p.gcode.clone(), None, p.material.clone()),
+        JobSpec::Design(d) => (PRINT_GCODE.to_owned(), Some(d.profile.clone()), Some(d.material.clone())),
+    };
+    let id = job.id;
+    let extent = shared
+        .db(move |s| {
+            let path = s.artifacts().job_dir(id).join(&gcode_name);
+            Ok(std::fs::read_to_string(path).ok().and_then(|text| dualtile_pipeline::gcode_extent(&text)))
+        })
+        .await
+        .ok()
+        .flatten();
+    Needs { profile, material, extent }
+}
+
+/// For each printer of the farm, why it cannot take `job` (`None`: it can,
+/// once idle): the scheduler's own reasons, for the dashboard.
+pub async fn fits(shared: &Shared, job: &Job) -> Vec<(String, Option<String>)> {
+    let needs = read_needs(shared, job).await;
+    shared
+        .printers
+        .iter()
+        .map(|(name, handle)| {
+            let why = match job.spec.printer() {
+                Some(wanted) if wanted != name => Some(format!("the job asks for `{wanted}`")),
+                _ => needs.refusal(&handle.status()),
+            };
+            (name.clone(), why)
+        })
+        .collect()
+}
+
 impl std::fmt::Debug for Scheduler {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Scheduler").field("busy", &self.busy).finish_non_exhaustive()
@@ -274,21 +309,7 @@ impl Scheduler {
 
     /// What `job`'s G-code asks of a printer: read once per job.
     async fn read_needs(&self, job: &Job) -> Needs {
-        let (gcode_name, profile, material) = match &job.spec {
-            JobSpec::Print(p) => (p.gcode.clone(), None, p.material.clone()),
-            JobSpec::Design(d) => (PRINT_GCODE.to_owned(), Some(d.profile.clone()), Some(d.material.clone())),
-        };
-        let id = job.id;
-        let extent = self
-            .shared
-            .db(move |s| {
-                let path = s.artifacts().job_dir(id).join(&gcode_name);
-                Ok(std::fs::read_to_string(path).ok().and_then(|text| dualtile_pipeline::gcode_extent(&text)))
-            })
-            .await
-            .ok()
-            .flatten();
-        Needs { profile, material, extent }
+        read_needs(&self.shared, job).await
     }
 
     /// Make one durable transition and tell the event stream. `None` if the

@@ -32,6 +32,8 @@ pub struct Options {
     pub profiles: ProfileSet,
     /// Users from the configuration file, made or updated at start.
     pub users: Vec<crate::config::UserConfig>,
+    /// The dashboard's session cookie.
+    pub web: crate::web::session::WebOptions,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -58,6 +60,8 @@ pub struct App {
     pub pipeline: Arc<dyn Pipeline>,
     /// Turns true when the daemon stops.
     pub stop: watch::Receiver<bool>,
+    pub max_upload_bytes: usize,
+    pub web: crate::web::WebState,
 }
 
 impl App {
@@ -168,6 +172,8 @@ pub async fn start(options: Options, pipeline: Arc<dyn Pipeline>) -> Result<Runn
         profiles: options.profiles,
         pipeline,
         stop: stop_rx.clone(),
+        max_upload_bytes: options.max_upload_bytes,
+        web: crate::web::WebState::new(options.web),
     });
     let router = router(app, options.max_upload_bytes);
     let listener = tokio::net::TcpListener::bind(options.listen)
@@ -237,7 +243,7 @@ fn forward_status(handle: &PrinterHandle, events: broadcast::Sender<Event>) {
 }
 
 pub fn router(app: Arc<App>, max_upload_bytes: usize) -> Router {
-    Router::new()
+    let api = Router::new()
         .route("/api/jobs", post(routes::submit).get(routes::list))
         .route("/api/jobs/{id}", get(routes::show))
         .route("/api/jobs/{id}/cancel", post(routes::cancel))
@@ -249,8 +255,7 @@ pub fn router(app: Arc<App>, max_upload_bytes: usize) -> Router {
         .route("/api/queue/{action}", post(routes::queue_action))
         .route("/api/events", get(routes::events))
         .route("/api/version", get(octoprint::version))
-        .route("/api/files/local", post(octoprint::upload))
-        .fallback(routes::not_found)
-        .layer(DefaultBodyLimit::max(max_upload_bytes))
-        .with_state(app)
+        .route("/api/files/local", post(octoprint::upload));
+    let pages = crate::web::routes().layer(axum::middleware::from_fn(crate::web::security_headers));
+    api.merge(pages).fallback(routes::not_found).layer(DefaultBodyLimit::max(max_upload_bytes)).with_state(app)
 }

@@ -61,6 +61,7 @@ impl Staged {
                 || ct.starts_with("text/")
                 || ct.starts_with("application/json")
                 || ct.starts_with("image/svg+xml")
+                || ct.starts_with("image/png")
                 || ct.starts_with("model/")
                 || ct.starts_with("application/sla")
                 || ct.starts_with("application/vnd.ms-pki.stl")

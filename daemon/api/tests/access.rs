@@ -24,11 +24,14 @@ async fn members_manage_their_own_jobs_and_admins_everything() {
     assert_eq!(status, 201, "{job}");
     assert_eq!(job["owner"], "ann");
     let id = job["id"].as_i64().unwrap();
-    daemon.wait_job(id, bob, |j| state(j) == "printing").await;
+    daemon.wait_job(id, ann, |j| state(j) == "printing").await;
 
-    // Bob sees the queue but cannot touch Ann's job or her print.
+    // Bob sees the queue but not the details of Ann's job, and cannot touch it or her print.
     let (_, list) = daemon.get("/api/jobs", bob).await;
     assert_eq!(list["jobs"][0]["id"], id);
+    assert_eq!(list["jobs"][0]["owner"], "ann");
+    assert_eq!(list["jobs"][0]["name"], "");
+    assert_eq!(daemon.get(&format!("/api/jobs/{id}"), bob).await.0, 403);
     assert_eq!(daemon.post(&format!("/api/jobs/{id}/cancel"), bob).await.0, 403);
     assert_eq!(daemon.post("/api/printers/sim/pause", bob).await.0, 403);
     assert_eq!(daemon.get(&format!("/api/jobs/{id}/artifacts/anns.gcode"), bob).await.0, 403);

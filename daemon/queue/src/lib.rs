@@ -5,6 +5,7 @@
 //! The store is synchronous (rusqlite); the daemon calls it from blocking
 //! threads so the async runtime never waits on the disk.
 pub mod artifacts;
+pub mod sessions;
 pub mod state;
 pub mod store;
 pub mod users;
@@ -13,6 +14,7 @@ pub use artifacts::{ArtifactError, Artifacts, check_file_name};
 /// Job specs live with the pipeline that consumes them.
 pub use dualtile_pipeline::spec;
 pub use dualtile_pipeline::spec::{DesignSpec, FieldError, JobSpec, PrintSpec, SpecErrors, Target, TargetKind};
+pub use sessions::{HistoryEntry, NewSession, Session};
 pub use state::{JobState, TransitionError};
 pub use store::{Job, JobFilter, NewJob, Store, StoreError};
 pub use users::{ApiKey, User};

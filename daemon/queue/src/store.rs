@@ -117,11 +117,24 @@ CREATE TABLE IF NOT EXISTS users (
     admin INTEGER NOT NULL
 );
 CREATE TABLE IF NOT EXISTS settings (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS job_history (
+    job INTEGER NOT NULL,
+    state TEXT NOT NULL,
+    at_ms INTEGER NOT NULL,
+    message TEXT
+);
+CREATE INDEX IF NOT EXISTS job_history_job ON job_history (job);
+CREATE TABLE IF NOT EXISTS sessions (
+    id_hash TEXT PRIMARY KEY,
+    user TEXT NOT NULL,
+    csrf TEXT NOT NULL,
+    expires_ms INTEGER NOT NULL
+);
 ";
 
 const COLUMNS: &str = "id, name, owner, kind, state, printer, progress, message, copies, copies_done, priority, created_ms, updated_ms, spec";
 
-fn now_ms() -> i64 {
+pub(crate) fn now_ms() -> i64 {
     SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_millis() as i64)
 }
 
@@ -157,7 +170,7 @@ impl Store {
         &self.artifacts
     }
 
-    fn conn(&self) -> MutexGuard<'_, Connection> {
+    pub(crate) fn conn(&self) -> MutexGuard<'_, Connection> {
         // A panic while holding the lock cannot leave SQLite half-written
         // (transactions roll back), so the poisoned guard is safe to reuse.
         self.conn.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
@@ -172,6 +185,12 @@ impl Store {
         };
         let recovery = Recovery { interrupted: ids(JobState::Printing)?, requeued: ids(JobState::Computing)? };
         let now = now_ms();
+        tx.execute(
+            "INSERT INTO job_history (job, state, at_ms, message)
+             SELECT id, CASE state WHEN 'printing' THEN 'interrupted' ELSE 'queued' END, ?1, 'the daemon restarted'
+             FROM jobs WHERE state IN ('printing', 'computing')",
+            [now],
+        )?;
         tx.execute(
             "UPDATE jobs SET state = 'interrupted', progress = 0, updated_ms = ?1,
              message = 'the daemon stopped while this was printing; check the printer, then retry or cancel'
@@ -208,6 +227,7 @@ impl Store {
         )?;
         let id = tx.last_insert_rowid();
         tx.execute("UPDATE jobs SET position = id WHERE id = ?1", [id])?;
+        tx.execute("INSERT INTO job_history (job, state, at_ms) VALUES (?1, 'queued', ?2)", params![id, now])?;
         let dir = self.artifacts.job_dir(id);
         // A folder with this id can only be left over from an insert whose
         // transaction never committed: it belongs to no job.
@@ -275,6 +295,11 @@ impl Store {
             let from: JobState =
                 from.parse().map_err(|message: String| StoreError::Corrupt { id, message: message.clone() })?;
             from.check(to).map_err(|source| StoreError::Transition { id, source })?;
+            let now = now_ms();
+            tx.execute(
+                "INSERT INTO job_history (job, state, at_ms, message) VALUES (?1, ?2, ?3, ?4)",
+                params![id, to.as_str(), now, change.message.clone().flatten()],
+            )?;
             tx.execute(
                 "UPDATE jobs SET state = ?2, updated_ms = ?3,
                    message = CASE WHEN ?4 THEN ?5 ELSE message END,
@@ -285,7 +310,7 @@ impl Store {
                 params![
                     id,
                     to.as_str(),
-                    now_ms(),
+                    now,
                     change.message.is_some(),
                     change.message.flatten(),
                     change.printer.is_some(),

@@ -9,6 +9,9 @@ use sha2::{Digest as _, Sha256};
 /// and secret scanners.
 pub const KEY_PREFIX: &str = "dtk_";
 
+/// The name jobs get when nobody has to log in (a loopback daemon with no users).
+pub const LOCAL_USER: &str = "local";
+
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 pub struct User {
     pub name: String,
@@ -34,7 +37,7 @@ pub fn hash_key(secret: &str) -> String {
     to_hex(&Sha256::digest(secret.as_bytes()))
 }
 
-fn to_hex(bytes: &[u8]) -> String {
+pub(crate) fn to_hex(bytes: &[u8]) -> String {
     use std::fmt::Write as _;
     bytes.iter().fold(String::with_capacity(bytes.len() * 2), |mut hex, b| {
         let _ = write!(hex, "{b:02x}");

@@ -16,6 +16,7 @@
 pub mod inspect;
 pub mod options;
 pub mod out;
+pub mod preview;
 pub mod progress;
 pub mod report;
 pub mod spec;

@@ -67,6 +67,22 @@ pub fn panel(
     job: &Resolved<'_>,
     run: &mut Tracker<'_>,
 ) -> Result<Report, PipelineError> {
+    let (panel, mut report) = panel_only(spec, inputs, job, run)?;
+    if spec.fem.is_some() {
+        fem(spec, &panel.mid_surface(), job, &mut report, run)?;
+    }
+    make(spec, &panel.mesh, job, &mut report, run)?;
+    Ok(report)
+}
+
+/// The panel's first stages: tiling, connectors and the flat panel with its files, without the strength check or
+/// the machine stage (what a preview shows).
+pub(crate) fn panel_only(
+    spec: &DesignSpec,
+    inputs: &Inputs<'_>,
+    job: &Resolved<'_>,
+    run: &mut Tracker<'_>,
+) -> Result<(dualtile_pattern::Panel, Report), PipelineError> {
     let (tiling, mut report) = tiled(spec, inputs, job, run)?;
     run.begin(Stage::Pattern)?;
     let mut options = dualtile_pattern::PatternOptions::for_profile(&job.printer.profile, Some(&job.material.profile));
@@ -98,11 +114,7 @@ pub fn panel(
     run.check()?;
     let files = job.out.write_dir(|dir| panel.write(dir).map_err(|e| PipelineError::io(dir, e)))?;
     report.artifacts.extend(files);
-    if spec.fem.is_some() {
-        fem(spec, &panel.mid_surface(), job, &mut report, run)?;
-    }
-    make(spec, &panel.mesh, job, &mut report, run)?;
-    Ok(report)
+    Ok((panel, report))
 }
 
 /// How a target builds the error for a user-fixable problem of `stage` in spec field `field`.

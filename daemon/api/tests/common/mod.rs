@@ -38,6 +38,7 @@ pub fn options(data: &Path, printers: Vec<PrinterConfig>) -> Options {
         max_upload_bytes: 256 * 1024,
         profiles: dualtile_profiles::ProfileSet::builtin().unwrap(),
         users: Vec::new(),
+        web: dualtile_api::web::session::WebOptions::default(),
     }
 }
 

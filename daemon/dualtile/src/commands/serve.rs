@@ -61,6 +61,7 @@ pub fn serve(args: &ServeArgs) -> Result<(), Failure> {
         max_upload_bytes: usize::try_from(config.max_upload_mb.saturating_mul(1024 * 1024)).unwrap_or(usize::MAX),
         profiles,
         users: config.users.clone(),
+        web: config.web_options(),
     };
     let runtime = tokio::runtime::Runtime::new().context("starting the async runtime")?;
     runtime.block_on(async move {
