@@ -156,6 +156,7 @@ pub fn form_field(spec_field: &str) -> &'static str {
         f if f.starts_with("shapes[0]") => "shape1",
         f if f.starts_with("shapes[1]") => "shape2",
         "target.size_mm" => "size",
+        "options.pattern.scale" => "scale",
         "target.primitive" => "primitive",
         "target.model" => "model_file",
         "target" | "target.kind" => "target",
@@ -202,6 +203,7 @@ pub fn spec_from(values: &FormValues, for_suggest: bool) -> Result<JobSpec, Form
     }
     let kind = values.or("target", "panel");
     let mut target = json!({ "kind": kind });
+    let mut scale = None;
     match kind {
         "panel" | "laser" => {
             let w = number(&mut errors, "size", values.or("width_mm", "150"), "width");
@@ -209,6 +211,7 @@ pub fn spec_from(values: &FormValues, for_suggest: bool) -> Result<JobSpec, Form
             if let (Some(w), Some(h)) = (w, h) {
                 target["size_mm"] = json!([w, h]);
             }
+            scale = number(&mut errors, "scale", values.or("scale", "0.5"), "scale");
         }
         "shell" => match values.files.get("model_file") {
             Some(model) if values.get("shell_on") == "model" => target["model"] = json!(model),
@@ -245,6 +248,9 @@ pub fn spec_from(values: &FormValues, for_suggest: bool) -> Result<JobSpec, Form
     });
     if !values.get("printer").is_empty() {
         spec["printer"] = json!(values.get("printer"));
+    }
+    if let Some(scale) = scale {
+        spec["options"] = json!({ "pattern": { "scale": scale } });
     }
     JobSpec::from_value(spec).map_err(|e| e.0)
 }

@@ -423,7 +423,7 @@ pub fn new_page(
             @if had_files { p.message.note { "Choose your uploaded files again: a browser does not keep them when the form comes back." } }
             form #design-form method="post" action="/new" enctype="multipart/form-data" {
                 input type="hidden" name=(CSRF_FIELD) value=(viewer.csrf);
-                fieldset.shapes {
+                fieldset.shape-picker {
                     legend { "Shapes: the first makes the solid tiles, the second the hollow ones" }
                     (field_error(errors, "shape1"))
                     (field_error(errors, "shape2"))
@@ -458,6 +458,9 @@ pub fn new_page(
                         label { "Width (mm) " input #width_mm type="number" name="width_mm" step="any" value=(values.or("width_mm", "150")); }
                         label { "Height (mm) " input #height_mm type="number" name="height_mm" step="any" value=(values.or("height_mm", "100")); }
                         (field_error(errors, "size"))
+                        label { "Tiling scale " input #scale type="number" name="scale" step="any" min="0.05" value=(values.or("scale", "0.5")); }
+                        span.muted { " library shapes are about 100 mm across; 0.5 fits several whole tiles in a 150 × 100 mm panel" }
+                        (field_error(errors, "scale"))
                     }
                     div.shell data-for-target="shell" {
                         label { input type="radio" name="shell_on" value="primitive" checked[values.get("shell_on") != "model"]; " on a " }
