@@ -241,8 +241,18 @@ pub async fn load_queue(app: &Arc<App>) -> Result<QueueData, dualtile_queue::Sto
 }
 
 async fn queue_page(State(app): State<Arc<App>>, viewer: Viewer) -> Response {
+    let started = Instant::now();
     match load_queue(&app).await {
-        Ok(data) => pages::queue_page(&viewer, &data).into_response(),
+        Ok(data) => {
+            let mut response = pages::queue_page(&viewer, &data);
+            // What the server spent on the page (store read and render), for
+            // the browser's network panel and the queue-page benchmark.
+            let timing = format!("queue;dur={:.2}", started.elapsed().as_secs_f64() * 1000.0);
+            if let Ok(v) = HeaderValue::from_str(&timing) {
+                response.headers_mut().insert("server-timing", v);
+            }
+            response
+        }
         Err(e) => failed(Some(&viewer), e),
     }
 }
