@@ -254,6 +254,8 @@ async fn scenario(pipeline: Arc<dyn Pipeline>, prefix: &'static str, job_timeout
     eprintln!("{prefix}: preview shown after {:.1} s", started.elapsed().as_secs_f64());
     let fidelity = b.css("#fidelity").await.text().await.unwrap();
     assert!(fidelity.contains("camel + dog") && fidelity.contains("fidelity"), "{fidelity}");
+    // The target, the machine and the preview in one picture.
+    b.js("document.querySelectorAll('fieldset')[1].scrollIntoView(); return true;").await;
     b.shot("new").await;
     b.click("#submit-button").await;
     b.until("the job page", Duration::from_secs(10), "return location.pathname.startsWith('/jobs/');").await;
