@@ -15,6 +15,7 @@
 //! `print.gcode` or `part.sl1`; [`run_mesh`] runs them alone.
 pub mod options;
 pub mod out;
+pub mod preview;
 pub mod progress;
 pub mod report;
 pub mod spec;
