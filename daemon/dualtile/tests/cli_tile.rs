@@ -14,6 +14,9 @@ fn tile_writes_the_three_files_for_library_names() {
     let json = read_json(&dir.join("tiling.json"));
     assert_eq!(json["primary"], "camel");
     assert_eq!(json["secondary"], "dog");
+    // The default search balances both shapes.
+    let (solid, hollow) = (json["fidelity"]["solid"].as_f64().unwrap(), json["fidelity"]["hollow"].as_f64().unwrap());
+    assert!(solid <= 0.15 && hollow <= 0.30, "φ solid {solid}, φ hollow {hollow}");
 }
 
 #[test]
@@ -31,9 +34,12 @@ fn tile_takes_files_and_a_fixed_rule() {
         arg(&dir),
         "--rule",
         "translation",
+        "--lambda",
+        "0.5",
     ]));
     let json = read_json(&dir.join("tiling.json"));
     assert_eq!(json["rule"], "translation");
+    assert_eq!(json["lambda"], 0.5, "a fixed λ is reported as given");
     assert_eq!(json["tiles"].as_array().unwrap().len(), 2);
 }
 

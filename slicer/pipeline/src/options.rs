@@ -5,7 +5,7 @@
 use dualtile_profiles::InfillPattern;
 use dualtile_sla::{Orient, SlaOptions};
 use dualtile_slice::{SliceOptions, SupportMode};
-use dualtile_tiling::{Rule, SearchOptions};
+use dualtile_tiling::{Lambda, Rule, SearchOptions};
 use serde::Deserialize;
 
 use crate::spec::{DesignSpec, FieldError, SpecErrors, decode_at};
@@ -17,9 +17,10 @@ pub struct TilingSection {
     /// `auto` (default) searches all four rules.
     #[serde(default)]
     pub rule: Option<RuleChoice>,
-    /// λ of Liu's energy: the solid shape's weight, 0 to 1 (default 0.5).
+    /// `"auto"` (default) balances both shapes; a number from 0 to 1 is λ
+    /// of Liu's energy, the solid shape's weight.
     #[serde(default)]
-    pub lambda: Option<f64>,
+    pub lambda: Option<Lambda>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -161,7 +162,7 @@ impl StageOptions {
         positive(&mut errors, "options.panel.border_mm", panel.border_mm);
         positive(&mut errors, "options.shell.edge_mm", shell.edge_mm);
         let mut options = Self {
-            tiling: SearchOptions::default(),
+            tiling: SearchOptions::for_lambda(tiling.lambda.unwrap_or_default()),
             slice: SliceOptions::default(),
             sla: SlaOptions::default(),
             pattern,
@@ -182,9 +183,6 @@ impl StageOptions {
                 RuleChoice::Flip2 => vec![Rule::Flip2],
                 RuleChoice::Rotation => vec![Rule::Rotation],
             };
-        }
-        if let Some(lambda) = tiling.lambda {
-            options.tiling.morph.lambda = lambda;
         }
         if let Err(e) = options.tiling.validate() {
             errors.push(FieldError::new("options.tiling", e.to_string()));

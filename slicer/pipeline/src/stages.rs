@@ -82,7 +82,7 @@ pub fn tiling(
         (top.best, top.shape.name, true)
     };
     run.at(0.9);
-    let tiling = Tiling::from_candidate(&best, &s1.name, &secondary, options.morph.lambda);
+    let tiling = Tiling::from_candidate(&best, &s1.name, &secondary, best.coupled.lambda);
     let names = out.write_dir(|dir| tiling.write(dir).map_err(|e| PipelineError::io(dir, e)))?;
     let summary = TilingSummary {
         primary: s1.name,

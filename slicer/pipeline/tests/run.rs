@@ -51,7 +51,11 @@ fn a_tiling_job_writes_readable_files_a_report_and_reports_progress_in_order() {
     let summary = report.tiling.as_ref().unwrap();
     assert_eq!((summary.primary.as_str(), summary.secondary.as_str()), ("camel", "dog"));
     assert_eq!(summary.fidelity_hollow, tiling.fidelity.hollow);
-    assert!(summary.fidelity_solid < 0.15, "{summary:?}");
+    // The spec asks for no λ, so the search balances: the solid pays for
+    // the hollow (at λ = 0.5 it stays exact and the hollow ends near 0.41),
+    // here under flip1 alone, whose best camel/dog is 0.155 / 0.337.
+    let score = (summary.fidelity_solid / 0.15).max(summary.fidelity_hollow / 0.30);
+    assert!(summary.fidelity_solid > 0.05 && score < 1.2, "{summary:?}");
     let written: dualtile_pipeline::Report =
         serde_json::from_str(&std::fs::read_to_string(out.path().join("report.json")).unwrap()).unwrap();
     assert_eq!(written.tiling, report.tiling);
@@ -143,6 +147,33 @@ fn bad_specs_are_refused_field_by_field_before_anything_runs() {
     assert_eq!(fields(&dualtile_pipeline::validate(&wrong_material, &profiles).unwrap_err()), ["material"]);
     let no_profile = design(&TILING.replace("prusa-mk3s", "prusa-mk9"));
     assert_eq!(fields(&dualtile_pipeline::validate(&no_profile, &profiles).unwrap_err()), ["profile"]);
+}
+
+#[test]
+fn the_tiling_lambda_is_auto_by_default_a_number_or_refused_by_name() {
+    use dualtile_pipeline::StageOptions;
+    use dualtile_tiling::SearchOptions;
+    let options = |text: &str| StageOptions::from_spec(&design(text)).map(|o| o.tiling);
+    let with = |lambda: &str| TILING.replace("rule = \"flip1\"", &format!("lambda = {lambda}"));
+    let balanced = SearchOptions::balanced();
+    assert_eq!(options(&TILING.replace("rule = \"flip1\"", "")).unwrap(), balanced, "the default balances");
+    assert_eq!(options(&with("\"auto\"")).unwrap(), balanced);
+    assert!(options(&with("\"auto\"")).unwrap().trades());
+    let fixed = options(&with("0.3")).unwrap();
+    assert_eq!(fixed, SearchOptions::liu(0.3));
+    assert!(!fixed.trades() && fixed.morph.lambda == 0.3);
+    assert_eq!(options(&with("1")).unwrap().morph.lambda, 1.0, "an integer is a number too");
+    for bad in ["-1", "1.5", "\"sometimes\"", "\"0.3\"", "true"] {
+        let errors = JobSpec::parse(&with(bad)).unwrap_err();
+        assert_eq!(fields(&errors), ["options.tiling.lambda"], "{bad}: {errors}");
+        let text = errors.to_string();
+        assert!(
+            text.contains("options.tiling.lambda: ") && text.contains("between 0 and 1 or `auto`"),
+            "{bad}: {text}"
+        );
+    }
+    let errors = JobSpec::parse(&with("\"sometimes\"")).unwrap_err().to_string();
+    assert!(errors.contains("sometimes"), "the bad value is quoted back: {errors}");
 }
 
 #[test]

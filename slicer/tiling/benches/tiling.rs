@@ -1,8 +1,10 @@
 //! Times the tiling of shape pairs and the library suggestion.
 //!
-//! `cargo bench -p dualtile-tiling` times the shipped pairs (or procedural
-//! shapes when no library is present); `-- S1 S2 [OUT]` times one pair of
-//! files and optionally writes its outputs.
+//! `cargo bench -p dualtile-tiling --bench tiling` times the shipped pairs
+//! under Liu's E at λ = 0.5 and under the balanced default, and `suggest`;
+//! `-- S1 S2 [OUT]` times one pair of files (balanced) and optionally writes
+//! its outputs. The fidelity table over all measured pairs is the
+//! `fidelity` bench.
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -10,15 +12,15 @@ use dualtile_tiling::{SearchOptions, Shape, ShapeOptions, Tiling, load_shape, su
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with("--")).collect();
-    let opts = SearchOptions::default();
+    let opts = SearchOptions::liu(0.5);
     let shape_opts = ShapeOptions::default();
     if args.len() >= 2 {
         let s1 = load_shape(Path::new(&args[0]), &shape_opts).expect("primary");
         let s2 = load_shape(Path::new(&args[1]), &shape_opts).expect("secondary");
         let t = Instant::now();
-        let result = tile(&s1, &s2, 1, &opts).expect("tiling");
+        let result = tile(&s1, &s2, 1, &SearchOptions::default()).expect("tiling");
         let dt = t.elapsed();
-        let tiling = Tiling::from_candidate(&result[0], &s1.name, &s2.name, opts.morph.lambda);
+        let tiling = Tiling::from_candidate(&result[0], &s1.name, &s2.name, result[0].coupled.lambda);
         println!(
             "pair {}/{}: {:.3} s, rule {}, E {:.4}, phi solid {:.3}, hollow {:.3}, w {:?}",
             s1.name,
@@ -59,15 +61,15 @@ fn main() {
         let result = tile(&s1, &s2, 1, &opts).expect("tiling");
         let c = &result[0];
         println!(
-            "pair {a}/{b}: {:.3} s, rule {}, E {:.4}, phi solid {:.3}, hollow {:.3}",
+            "pair {a}/{b} at lambda 0.5: {:.3} s, rule {}, E {:.4}, phi solid {:.3}, hollow {:.3}",
             t.elapsed().as_secs_f64(),
             c.scheme.rule.name(),
             c.coupled.energy,
             c.coupled.solid.phi,
             c.coupled.hollow.phi
         );
-        // The documented automatic trade-off (`--lambda auto`).
-        let auto = SearchOptions::auto_trade();
+        // The balanced default (`--lambda auto`).
+        let auto = SearchOptions::default();
         let t = Instant::now();
         let result = tile(&s1, &s2, 1, &auto).expect("tiling");
         let c = &result[0];
@@ -96,10 +98,10 @@ fn main() {
     for name in ["camel", "swan", "bird"] {
         let Some(s1) = find(name) else { continue };
         let t = Instant::now();
-        let ranked = suggest(&s1, &library, 3, &opts).expect("suggest");
+        let ranked = suggest(&s1, &library, 3, &SearchOptions::default()).expect("suggest");
         let dt = t.elapsed().as_secs_f64();
         println!(
-            "suggest {name} over {} shapes (top 3 refined): {dt:.3} s ({:.1} ms per library shape); best {} (E {:.4})",
+            "suggest {name} over {} shapes (top 3 balanced): {dt:.3} s ({:.1} ms per library shape); best {} (E {:.4})",
             library.len(),
             1000.0 * dt / library.len() as f64,
             ranked[0].shape.name,

@@ -20,7 +20,7 @@ fn main() {
         })
     };
     let (s1, s2) = (find(a), find(b));
-    let mut options = SearchOptions::default();
+    let mut options = SearchOptions::liu(0.5);
     options.morph.weights = vec![1.0];
     let all = search::schemes(&s1, &options);
     let flip = dualtile_geom::DAffine2::from_scale(dualtile_geom::Point::new(-1.0, 1.0));

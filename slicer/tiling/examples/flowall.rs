@@ -10,7 +10,7 @@ fn main() {
     let find = |n: &str| shapes.iter().find(|s| s.name == n).cloned().unwrap();
     let (s1, s2) = (find(&args[0]), find(&args[1]));
     let lambda: f64 = args.get(2).map_or(0.3, |v| v.parse().unwrap());
-    let mut options = SearchOptions::default();
+    let mut options = SearchOptions::liu(0.5);
     if let Some(v) = args.get(3) {
         options.candidates = v.parse().unwrap();
     }

@@ -1,15 +1,25 @@
 //! Times and measures shipped pairs under `SearchOptions` knobs from the
-//! environment (AUTO=1 for `auto_trade`, LAMBDAS, SHARP, NOBAL, EXTRA, CAND,
-//! POLISH, SHORT, SPIKES, MLAMBDA, WEIGHTS, ROUNDS, STEPS, STEP, SMOOTH, ON,
-//! SLIDE), e.g.
-//! `AUTO=1 cargo run --release -p dualtile-tiling --example tradeprobe -- swan lily camel dog`.
+//! environment, starting from the balanced default (LIU=L for Liu's E at a
+//! fixed λ instead; LAMBDAS, SHARP, NOBAL, EXTRA, CAND, POLISH, SHORT, SPIKES,
+//! MLAMBDA, WEIGHTS, ROUNDS, STEPS, STEP, SMOOTH, ON, SLIDE), e.g.
+//! `cargo run --release -p dualtile-tiling --example tradeprobe -- swan lily camel dog`.
 use dualtile_tiling::{SearchOptions, library, tile};
 use std::time::Instant;
 
 fn main() {
     let shapes = library::builtin();
-    let find = |n: &str| shapes.iter().find(|s| s.name == n).cloned().unwrap();
-    let mut o = if std::env::var("AUTO").is_ok() { SearchOptions::auto_trade() } else { SearchOptions::default() };
+    let fixtures = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures");
+    // A library name, or a shape drawn for the tests.
+    let find = |n: &str| {
+        shapes.iter().find(|s| s.name == n).cloned().unwrap_or_else(|| {
+            dualtile_tiling::load_shape(&fixtures.join(format!("{n}.json")), &dualtile_tiling::ShapeOptions::default())
+                .unwrap()
+        })
+    };
+    let mut o = match std::env::var("LIU") {
+        Ok(l) => SearchOptions::liu(l.parse().unwrap()),
+        Err(_) => SearchOptions::default(),
+    };
     let env = |k: &str| std::env::var(k).ok();
     if let Some(v) = env("ROUNDS") {
         o.flow.rounds = v.parse().unwrap();

@@ -22,7 +22,7 @@ pub mod search;
 pub mod tar;
 
 pub use rules::{Layout, Rule, TileKind};
-pub use search::{Candidate, SearchError, SearchOptions, Suggestion, suggest, tile};
+pub use search::{Candidate, Lambda, SearchError, SearchOptions, Suggestion, suggest, tile};
 pub mod output;
 
 pub use output::{Fidelity, Tiling, TilingFileError};

@@ -9,12 +9,14 @@ use dualtile_cancel::Cancel;
 
 use crate::candidates::candidate_vertices;
 use crate::flow::{FlowOptions, Objective, State, flow, flow_observed, measured};
-use crate::morph::{Coupled, MorphOptions, morph, polish};
+use crate::morph::{Coupled, MorphOptions, best_alignment, morph, phi_alignment, polish};
 use crate::rules::{Layout, Rule, nearest_parallelogram, pin_arcs, split_arcs};
 use crate::shape::Shape;
 use crate::tar::{DswOptions, Tar, dsw};
 
-/// Search options, with the defaults the CLI uses.
+/// Search options. The default is the balanced search ([`Self::balanced`]);
+/// [`Self::liu`] is Liu's energy at a fixed λ. The choices behind each
+/// default, and what they were measured against, are in `docs/tiling.md`.
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub struct SearchOptions {
@@ -36,12 +38,8 @@ pub struct SearchOptions {
     /// quotient differs from S2's by more than this are not matched (default 0.2).
     pub iq_reject: f64,
     /// Also try every choice with its vertices pushed outwards by each of
-    /// these shares of S1's bounding-box diagonal (default 0.03 and 0.015:
-    /// the smaller spike lowered E and hollow phi on all three shipped pairs,
-    /// camel/dog 0.49 -> 0.45, swan/lily 0.43 -> 0.40, for 25% more time;
-    /// adding 0.06 measured 3x the schemes, twice the time and no lower E;
-    /// 0.008 or 0.02/0.01 instead no better; 24 candidates instead of 20
-    /// helped bird/fish only, at 1.5x the time).
+    /// these shares of S1's bounding-box diagonal (default 0.03 and 0.015):
+    /// a smooth point is a 180° corner, where copies rarely fit.
     pub spikes: Vec<f64>,
     /// Also try S2 mirrored (default true).
     pub mirror: bool,
@@ -55,20 +53,19 @@ pub struct SearchOptions {
     /// The area flow run on the polished schemes at λ; a scheme keeps its
     /// result only where Liu's E falls ([`crate::flow`]).
     pub flow: FlowOptions,
-    /// Choose λ per pair instead of using `morph.lambda` (default empty,
-    /// which is Liu's fixed λ): the polished schemes are flowed at each of
-    /// these λ in turn, each flow starting where the previous ended, and the
-    /// state on the way with the lowest [`target_score`] wins; its `energy`
-    /// is E at the λ it was reached with (recorded as `Coupled::lambda`).
-    /// [`WALKED_LAMBDAS`] was `--lambda auto` before [`Self::auto_sharpness`].
+    /// Trade the polished schemes by flowing them at each of these λ in
+    /// turn (default empty), each flow starting where the previous ended;
+    /// the state on the way with the lowest [`target_score`] wins, its
+    /// `energy` is E at the λ it was reached with (`Coupled::lambda`).
     pub auto_lambdas: Vec<f64>,
     /// After the `auto_lambdas` (if any), flow the polished schemes on a
-    /// smooth max(φ1 / 0.15, φ2 / 0.30) of this sharpness (default 0: off;
-    /// [`AUTO_SHARPNESS`] in `--lambda auto`), keeping the best state as
+    /// smooth max(φ1 / 0.15, φ2 / 0.30) of this sharpness (default
+    /// [`AUTO_SHARPNESS`]; 0 in [`Self::liu`]), keeping the best state as
     /// above; E is then taken at the weight the smooth max puts on the solid
     /// at that state.
     pub auto_sharpness: f64,
-    /// Also enumerate the candidates of these counts (default none): each
+    /// Also enumerate the candidates of these counts (default
+    /// [`AUTO_EXTRA_CANDIDATES`]; none in [`Self::liu`]): each
     /// count spreads its uniform samples differently, so the union holds
     /// schemes neither has alone. Every set gets its own shortlist per rule
     /// and its own `polish` best schemes.
@@ -79,23 +76,49 @@ pub struct SearchOptions {
 }
 
 impl SearchOptions {
-    /// The automatic trade-off (`dualtile tile --lambda auto`): the schemes
-    /// of 20 and of 16 candidates, the best 4 of each polished and flowed
+    /// The balanced search, which is also [`Self::default`]: the schemes of
+    /// 20 and of 16 candidates, the best 4 of each polished and flowed
     /// straight on the smooth max of [`target_score`], a step that crosses
-    /// the balance φ1 / 0.15 = φ2 / 0.30 bisected for it; Liu's fixed-λ
-    /// default is left unchanged. Measured in the README (Tilings): all
-    /// five measured pairs meet both targets, where the λ walk
-    /// ([`WALKED_LAMBDAS`], 8 schemes of 20 candidates) left camel/dog at
-    /// 0.158/0.317, in less time.
-    pub fn auto_trade() -> Self {
-        let mut o = Self {
-            auto_sharpness: AUTO_SHARPNESS,
-            extra_candidates: AUTO_EXTRA_CANDIDATES.to_vec(),
-            polish: 4,
-            ..Self::default()
-        };
+    /// the balance φ1 / 0.15 = φ2 / 0.30 bisected for it. How it works and
+    /// what it reaches: `docs/tiling.md`.
+    pub fn balanced() -> Self {
+        let mut o = Self::liu(0.5);
+        o.auto_sharpness = AUTO_SHARPNESS;
+        o.extra_candidates = AUTO_EXTRA_CANDIDATES.to_vec();
         o.flow.balance = Some((TARGET_PHI_SOLID, TARGET_PHI_HOLLOW));
         o
+    }
+
+    /// Liu's energy E at a fixed `lambda` (the weight of the solid shape),
+    /// one candidate set, no trade: faster, but at λ = 0.5 the solid stays
+    /// almost exact and the hollow takes all the distortion.
+    pub fn liu(lambda: f64) -> Self {
+        Self {
+            rules: Rule::ALL.to_vec(),
+            candidates: 20,
+            shortlist_per_rule: 4,
+            parallelogram_tolerance: 0.06,
+            min_arc_share: 0.06,
+            max_area_ratio: 4.0,
+            iq_reject: 0.2,
+            spikes: vec![0.03, 0.015],
+            mirror: true,
+            morph: MorphOptions { lambda, ..MorphOptions::default() },
+            polish: 4,
+            flow: FlowOptions::default(),
+            auto_lambdas: Vec::new(),
+            auto_sharpness: 0.0,
+            extra_candidates: Vec::new(),
+            cancel: Cancel::never(),
+        }
+    }
+
+    /// [`Self::balanced`] for [`Lambda::Auto`], [`Self::liu`] for a fixed λ.
+    pub fn for_lambda(lambda: Lambda) -> Self {
+        match lambda {
+            Lambda::Auto => Self::balanced(),
+            Lambda::Fixed(l) => Self::liu(l),
+        }
     }
 
     /// Whether the polished schemes are traded for [`target_score`].
@@ -117,33 +140,20 @@ impl SearchOptions {
     }
 }
 
-/// The vertex slide measured with the automatic trade-off (share of the
-/// diagonal). With the λ walk: camel/dog 0.158/0.317 -> 0.157/0.311,
-/// bird/fish 0.127/0.243 -> 0.128/0.240, camel/cat 0.146/0.261 ->
-/// 0.106/0.287, swan/lily unchanged (1% changed nothing, 0.25% about the
-/// same), for about 1.4x the time. With the smooth max: bird/fish
-/// 0.108/0.221 -> 0.107/0.215, swan/bell 0.078/0.168 -> 0.076/0.172, the
-/// other three unchanged, for about 2x the time: not used by default.
+/// The vertex slide (`FlowOptions::slide`, share of the diagonal) as
+/// measured in `docs/tiling.md`: not used by default.
 pub const SLIDE_MEASURED: f64 = 0.005;
 
-/// The fidelity targets the automatic λ aims at (φ of Eq. 3).
+/// The fidelity targets the balanced search aims at (φ of Eq. 3).
 pub const TARGET_PHI_SOLID: f64 = 0.15;
 pub const TARGET_PHI_HOLLOW: f64 = 0.30;
-/// λ values the automatic choice walked through before the smooth max
-/// (measured against 0.5, 0.4, 0.35, 0.3, 0.25, 0.2 and 0.35, 0.2: as good
-/// or better, in half the time of the six). Walked before the smooth max
-/// they measured within 0.01 on four pairs (swan/bell 0.078/0.168 ->
-/// 0.072/0.144) for about 2x the time: not used by `--lambda auto`.
+/// The λ walk the balanced search used before the smooth max, for
+/// `auto_lambdas` (not used by default; see `docs/tiling.md`).
 pub const WALKED_LAMBDAS: [f64; 3] = [0.4, 0.3, 0.2];
-/// Sharpness of the smooth max in `--lambda auto`: 5 and 10 measured
-/// worse on bird/fish and swan/bell (0.089/0.230, 0.063/0.184 at 5), 50
-/// and 200 within 0.005 of 20 on every pair.
+/// Sharpness of the balanced search's smooth max.
 pub const AUTO_SHARPNESS: f64 = 20.0;
-/// The second candidate count of `--lambda auto`. Without one (8 schemes
-/// of 20 candidates) camel/dog reached 0.152/0.321; with 24 instead of 16,
-/// 0.159/0.323; with 16 and 24 both (3 schemes of each set) every pair as
-/// good or better than with 16 alone (bird/fish 0.087/0.204), for about
-/// 2.5x the time.
+/// The balanced search's second candidate count: each count spreads its
+/// uniform samples elsewhere, so the two sets hold different schemes.
 pub const AUTO_EXTRA_CANDIDATES: [usize; 1] = [16];
 
 /// max(φ1 / 0.15, φ2 / 0.30): at most 1 when both targets are met.
@@ -152,24 +162,86 @@ pub fn target_score(c: &Coupled) -> f64 {
 }
 
 impl Default for SearchOptions {
+    /// The balanced search ([`Self::balanced`]).
     fn default() -> Self {
-        Self {
-            rules: Rule::ALL.to_vec(),
-            candidates: 20,
-            shortlist_per_rule: 4,
-            parallelogram_tolerance: 0.06,
-            min_arc_share: 0.06,
-            max_area_ratio: 4.0,
-            iq_reject: 0.2,
-            spikes: vec![0.03, 0.015],
-            mirror: true,
-            morph: MorphOptions::default(),
-            polish: 4,
-            flow: FlowOptions::default(),
-            auto_lambdas: Vec::new(),
-            auto_sharpness: 0.0,
-            extra_candidates: Vec::new(),
-            cancel: Cancel::never(),
+        Self::balanced()
+    }
+}
+
+/// How the search weighs the two shapes: `auto` (the default) balances
+/// them, a number in [0, 1] is Liu's λ, the weight of the solid shape in E.
+/// Read from the CLI's `--lambda` and a job spec's `[options.tiling] lambda`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Lambda {
+    #[default]
+    Auto,
+    Fixed(f64),
+}
+
+impl Lambda {
+    const EXPECTED: &'static str = "must be between 0 and 1 or `auto`";
+
+    fn fixed(l: f64) -> Result<Self, String> {
+        if (0.0..=1.0).contains(&l) { Ok(Self::Fixed(l)) } else { Err(format!("{}, got {l}", Self::EXPECTED)) }
+    }
+}
+
+impl std::fmt::Display for Lambda {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Auto => f.write_str("auto"),
+            Self::Fixed(l) => write!(f, "{l}"),
+        }
+    }
+}
+
+impl std::str::FromStr for Lambda {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        if s == "auto" {
+            return Ok(Self::Auto);
+        }
+        match s.parse::<f64>() {
+            Ok(l) => Self::fixed(l),
+            Err(_) => Err(format!("{}, got {s}", Self::EXPECTED)),
+        }
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for Lambda {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl serde::de::Visitor<'_> for Visitor {
+            type Value = Lambda;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number between 0 and 1 or `auto`")
+            }
+            fn visit_str<E: serde::de::Error>(self, s: &str) -> Result<Lambda, E> {
+                if s == "auto" {
+                    Ok(Lambda::Auto)
+                } else {
+                    Err(E::custom(format!("{}, got \"{s}\"", Lambda::EXPECTED)))
+                }
+            }
+            fn visit_f64<E: serde::de::Error>(self, l: f64) -> Result<Lambda, E> {
+                Lambda::fixed(l).map_err(E::custom)
+            }
+            fn visit_i64<E: serde::de::Error>(self, l: i64) -> Result<Lambda, E> {
+                self.visit_f64(l as f64)
+            }
+            fn visit_u64<E: serde::de::Error>(self, l: u64) -> Result<Lambda, E> {
+                self.visit_f64(l as f64)
+            }
+        }
+        d.deserialize_any(Visitor)
+    }
+}
+
+impl Serialize for Lambda {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Self::Auto => s.serialize_str("auto"),
+            Self::Fixed(l) => s.serialize_f64(*l),
         }
     }
 }
@@ -455,6 +527,17 @@ pub fn tile(s1: &Shape, s2: &Shape, top_k: usize, options: &SearchOptions) -> Re
     options.validate()?;
     let all = schemes(s1, options);
     options.cancel.check().map_err(|_| SearchError::Cancelled)?;
+    tile_schemes(&all, s1, s2, top_k, options)
+}
+
+/// [`tile`] on S1's schemes as [`schemes`] enumerated them with `options`.
+fn tile_schemes(
+    all: &[Scheme],
+    s1: &Shape,
+    s2: &Shape,
+    top_k: usize,
+    options: &SearchOptions,
+) -> Result<Vec<Candidate>, SearchError> {
     let no_scheme = || SearchError::NoValidScheme { shape: s1.name.clone(), rules: rule_names(&options.rules) };
     if all.is_empty() {
         return Err(no_scheme());
@@ -463,8 +546,8 @@ pub fn tile(s1: &Shape, s2: &Shape, top_k: usize, options: &SearchOptions) -> Re
     let mut done = Vec::new();
     for (mirrored, s2) in variants(s2, options.mirror) {
         let s2_tar = Tar::of(&s2.outline, options.morph.match_points);
-        let picks = shortlist(&all, &s2_tar, None, per_rule, &options.rules);
-        done.extend(finish(&all, &picks, s1, &s2, options).into_iter().map(|c| Candidate { mirrored, ..c }));
+        let picks = shortlist(all, &s2_tar, None, per_rule, &options.rules);
+        done.extend(finish(all, &picks, s1, &s2, options).into_iter().map(|c| Candidate { mirrored, ..c }));
     }
     // Stable: ties keep the unmirrored, lower-index scheme first.
     options.cancel.check().map_err(|_| SearchError::Cancelled)?;
@@ -512,7 +595,27 @@ pub fn tile(s1: &Shape, s2: &Shape, top_k: usize, options: &SearchOptions) -> Re
         return Err(no_scheme());
     }
     done.truncate(top_k.max(1));
+    if options.trades() {
+        // φ is Eq. 3 after the best similarity alignment; the trade took it
+        // after ICP. The search on φ itself, for the returned tilings only.
+        done.par_iter_mut().for_each(|c| polish_alignments(&mut c.coupled, &s1.outline, options));
+        done.sort_by(|a, b| {
+            target_score(&a.coupled)
+                .total_cmp(&target_score(&b.coupled))
+                .then(a.coupled.energy.total_cmp(&b.coupled.energy))
+        });
+    }
     Ok(done)
+}
+
+/// Both tiles' φ after the pattern search on φ itself ([`polish`] and
+/// [`phi_alignment`]), S1's alignment started from ICP on S1 as given (the
+/// solid stays in S1's frame); E is taken again at the pair's λ.
+fn polish_alignments(c: &mut Coupled, s1: &Polygon, options: &SearchOptions) {
+    let start = best_alignment(&c.t1, s1, options.flow.icp_steps).1;
+    let (solid, _) = phi_alignment(&c.t1, &start, &options.morph.phi_steps);
+    c.solid.phi = c.solid.phi.min(solid);
+    polish(c, &options.morph);
 }
 
 /// The area flow at the scheme's λ, kept where it lowers Liu's E.
@@ -589,7 +692,7 @@ fn trade(c: &mut Candidate, s1: &Shape, options: &SearchOptions) {
 #[derive(Debug, Clone)]
 pub struct Suggestion {
     pub shape: Shape,
-    /// Liu's E of the best tiling found with it.
+    /// Liu's E that ranked it (see [`suggest`]).
     pub energy: f64,
     pub best: Candidate,
 }
@@ -608,10 +711,15 @@ pub struct SuggestionScore {
 
 /// Ranks `library` as the second shape for S1 (Liu Fig. 8): the schemes of
 /// S1 are enumerated once; each library shape is matched only against
-/// hollows whose isoperimetric quotient is close to its own (the fast
-/// reject), its best few schemes are scored with S1 kept as it is (w = 1,
-/// one energy evaluation each), and the best `refine` shapes are then
-/// re-searched with the full morph and re-ranked among themselves.
+/// hollows (of the first candidate set) whose isoperimetric quotient is
+/// close to its own (the fast reject), and its best few schemes are scored
+/// with S1 kept as it is (w = 1, one energy evaluation each, Liu's E at
+/// `morph.lambda`). The best `refine` shapes are then searched in full as
+/// [`tile`] would. When that search trades (the balanced default) their
+/// tilings are replaced but the ranking stays the fast one (the trade's E
+/// is taken at each result's own λ and does not compare); at a fixed λ a
+/// refined tiling replaces the fast one where its E is no higher, and the
+/// refined shapes are re-ranked among themselves.
 pub fn suggest(
     s1: &Shape,
     library: &[Shape],
@@ -624,29 +732,27 @@ pub fn suggest(
     if all.is_empty() {
         return Err(SearchError::NoValidScheme { shape: s1.name.clone(), rules: rule_names(&options.rules) });
     }
+    // The fast ranking sees the first candidate set only: the others would
+    // double its morphs, and it only orders shapes for the full search.
+    let first: Vec<Scheme> = all.iter().filter(|s| s.source == 0).cloned().collect();
     let mut quick = options.clone();
     quick.morph.weights = vec![1.0];
     quick.morph.arc_sweeps = 0;
     // Mirrors double the matching work; only the shapes that get refined try them.
     quick.mirror = false;
     let per_rule = options.shortlist_per_rule.div_ceil(2).max(1);
-    let rank = |opts: &SearchOptions, s2: &Shape, per_rule: usize| -> Option<Candidate> {
-        let iq = Some((s2.outline.compactness(), opts.iq_reject));
-        variants(s2, opts.mirror)
-            .into_iter()
-            .filter_map(|(mirrored, s2)| {
-                let s2_tar = Tar::of(&s2.outline, opts.morph.match_points);
-                let picks = shortlist(&all, &s2_tar, iq, per_rule, &opts.rules);
-                finish(&all, &picks, s1, &s2, opts).into_iter().next().map(|c| Candidate { mirrored, ..c })
-            })
-            .min_by(|a, b| a.coupled.energy.total_cmp(&b.coupled.energy))
+    let rank = |s2: &Shape| -> Option<Candidate> {
+        let iq = Some((s2.outline.compactness(), quick.iq_reject));
+        let s2_tar = Tar::of(&s2.outline, quick.morph.match_points);
+        let picks = shortlist(&first, &s2_tar, iq, per_rule, &quick.rules);
+        finish(&first, &picks, s1, s2, &quick).into_iter().next()
     };
     let mut ranked: Vec<(usize, Suggestion)> = library
         .iter()
         .enumerate()
         .filter(|(_, s2)| s2.name != s1.name)
         .filter_map(|(li, s2)| {
-            let best = rank(&quick, s2, per_rule)?;
+            let best = rank(s2)?;
             Some((li, Suggestion { shape: s2.clone(), energy: best.coupled.energy, best }))
         })
         .collect();
@@ -659,18 +765,21 @@ pub fn suggest(
     ranked.sort_by(order);
     let refine = refine.min(ranked.len());
     for (_, s) in &mut ranked[..refine] {
-        if let Some(mut best) = rank(options, &s.shape, options.shortlist_per_rule) {
-            if options.polish > 0 {
-                polish(&mut best.coupled, &options.morph);
-                flow_at_lambda(&mut best, s1, options);
-            }
-            if best.coupled.energy <= s.energy {
-                s.energy = best.coupled.energy;
-                s.best = best;
-            }
+        let Ok(found) = tile_schemes(&all, s1, &s.shape, 1, options) else {
+            options.cancel.check().map_err(|_| SearchError::Cancelled)?;
+            continue;
+        };
+        let Some(best) = found.into_iter().next() else { continue };
+        if options.trades() {
+            s.best = best;
+        } else if best.coupled.energy <= s.energy {
+            s.energy = best.coupled.energy;
+            s.best = best;
         }
     }
     options.cancel.check().map_err(|_| SearchError::Cancelled)?;
-    ranked[..refine].sort_by(order);
+    if !options.trades() {
+        ranked[..refine].sort_by(order);
+    }
     Ok(ranked.into_iter().map(|(_, s)| s).collect())
 }

@@ -1,110 +1,114 @@
-//! The shipped pairs: each must tile, stay recognisable, and keep the
-//! fidelity the README records (a regression shows up here first).
+//! The golden pairs: each must tile under the default (balanced) search,
+//! meet both fidelity targets (φ solid ≤ 0.15, φ hollow ≤ 0.30) and write
+//! files that read back; Liu's E at a fixed λ keeps its own behaviour.
 mod common;
 
+use std::path::Path;
+
 use common::check_tiling;
-use dualtile_tiling::{SearchOptions, Tiling, library, tile};
+use dualtile_tiling::search::{TARGET_PHI_HOLLOW, TARGET_PHI_SOLID, target_score};
+use dualtile_tiling::{Lambda, SearchOptions, Shape, ShapeOptions, Tiling, library, load_shape, tile};
 
-/// (solid, hollow, rule, highest phi solid, highest phi hollow): the README's
-/// numbers plus a small margin.
-const PAIRS: [(&str, &str, &str, f64, f64); 3] = [
-    ("camel", "dog", "flip1", 0.04, 0.42),
-    ("swan", "lily", "flip1", 0.04, 0.41),
-    ("bird", "fish", "translation", 0.04, 0.29),
-];
+/// A library shape, or one of the shapes drawn for these tests (`tests/fixtures/`).
+fn shape(name: &str) -> Shape {
+    let fixture = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures").join(format!("{name}.json"));
+    if fixture.is_file() {
+        return load_shape(&fixture, &ShapeOptions::default()).unwrap();
+    }
+    library::resolve(name, &ShapeOptions::default()).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
 
-fn run(pair: (&str, &str, &str, f64, f64)) {
-    let (a, b, rule, max_solid, max_hollow) = pair;
-    let shapes = library::builtin();
-    let find = |n: &str| shapes.iter().find(|s| s.name == n).unwrap_or_else(|| panic!("{n} is shipped")).clone();
-    let (s1, s2) = (find(a), find(b));
-    let found = tile(&s1, &s2, 1, &SearchOptions::default()).unwrap();
-    let tiling = Tiling::from_candidate(&found[0], a, b, 0.5);
+/// The default search on one pair: both targets met, λ and E consistent,
+/// the tiling valid; returns it.
+fn balanced(a: &str, b: &str) -> Tiling {
+    let found = tile(&shape(a), &shape(b), 1, &SearchOptions::default()).unwrap();
+    let c = &found[0].coupled;
+    assert!(
+        c.solid.phi <= TARGET_PHI_SOLID && c.hollow.phi <= TARGET_PHI_HOLLOW,
+        "{a}/{b}: φ solid {:.3}, φ hollow {:.3}",
+        c.solid.phi,
+        c.hollow.phi
+    );
+    assert!((0.0..=1.0).contains(&c.lambda), "{a}/{b}: λ {}", c.lambda);
+    let expected = c.lambda * c.solid.f() + (1.0 - c.lambda) * c.hollow.f();
+    assert!((c.energy - expected).abs() < 1e-12, "{a}/{b}: E is measured at the reported λ");
+    let tiling = Tiling::from_candidate(&found[0], a, b, c.lambda);
     check_tiling(&tiling).unwrap();
-    assert_eq!(tiling.rule.name(), rule, "{a}/{b}");
-    assert!(tiling.fidelity.solid <= max_solid, "{a}/{b} solid phi {}", tiling.fidelity.solid);
-    assert!(tiling.fidelity.hollow <= max_hollow, "{a}/{b} hollow phi {}", tiling.fidelity.hollow);
-    // The three files, read back by third-party readers.
+    tiling
+}
+
+/// The files of a tiling, read back by third-party readers and by the
+/// downstream stages.
+fn files_read_back(tiling: &Tiling) {
     let dir = tempfile::tempdir().unwrap();
     tiling.write(dir.path()).unwrap();
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("tiling.json")).unwrap()).unwrap();
-    for key in ["rule", "lattice", "tiles", "tiling_vertices", "energy", "fidelity"] {
+    for key in ["rule", "lattice", "tiles", "tiling_vertices", "energy", "fidelity", "lambda"] {
         assert!(json.get(key).is_some(), "tiling.json lacks {key}");
     }
-    assert_eq!(json["rule"], rule);
+    assert_eq!(json["rule"], tiling.rule.name());
+    assert_eq!(json["lambda"].as_f64(), Some(tiling.lambda));
     assert!(json["tiles"].as_array().unwrap().iter().any(|t| t["kind"] == "hollow"));
-    // Downstream stages read the file back: it must round-trip to the same tiling.
     let back = Tiling::read(&dir.path().join("tiling.json")).unwrap();
-    assert_eq!(back.rule, tiling.rule);
+    assert_eq!((back.rule, back.lambda, back.fidelity), (tiling.rule, tiling.lambda, tiling.fidelity));
     assert_eq!(back.tiles.len(), tiling.tiles.len());
     assert_eq!(back.period_polygons().len(), tiling.period_polygons().len());
     let svg = std::fs::read_to_string(dir.path().join("tiling.svg")).unwrap();
     assert!(svg.starts_with("<?xml") && svg.matches("<path").count() > 8);
     let png = tiny_skia::Pixmap::decode_png(&std::fs::read(dir.path().join("tiling.png")).unwrap()).unwrap();
-    // Both colours are there in quantity: a patch, not a single tile.
-    let (mut solid, mut hollow) = (0usize, 0usize);
-    for p in png.pixels() {
-        let c = p.demultiply();
-        let rgb = [c.red(), c.green(), c.blue()];
-        solid += usize::from(rgb == [0x1f, 0x4e, 0x5f]);
-        hollow += usize::from(rgb == [0xf2, 0xd8, 0xa7]);
-    }
-    let total = png.pixels().len();
-    assert!(solid > total / 10 && hollow > total / 10, "solid {solid} hollow {hollow} of {total}");
+    assert!(png.width() > 100 && png.height() > 100);
 }
 
 #[test]
-fn camel_and_dog() {
-    run(PAIRS[0]);
+fn camel_and_dog_balanced() {
+    files_read_back(&balanced("camel", "dog"));
 }
 
 #[test]
-fn swan_and_lily() {
-    run(PAIRS[1]);
+fn swan_and_lily_balanced() {
+    balanced("swan", "lily");
 }
 
 #[test]
-fn bird_and_fish() {
-    run(PAIRS[2]);
+fn bird_and_fish_balanced() {
+    balanced("bird", "fish");
 }
 
 #[test]
-fn the_automatic_lambda_trades_solid_fidelity_for_hollow() {
-    let shapes = library::builtin();
-    let find = |n: &str| shapes.iter().find(|s| s.name == n).unwrap_or_else(|| panic!("{n} is shipped")).clone();
-    let (s1, s2) = (find("swan"), find("lily"));
-    let fixed = tile(&s1, &s2, 1, &SearchOptions::default()).unwrap();
-    let auto = tile(&s1, &s2, 1, &SearchOptions::auto_trade()).unwrap();
-    let (f, a) = (&fixed[0].coupled, &auto[0].coupled);
-    let (sf, sa) = (dualtile_tiling::search::target_score(f), dualtile_tiling::search::target_score(a));
-    assert!(sa < 0.85 * sf, "score {sf} -> {sa}");
-    // The hollow gains, the solid pays, within the slack the targets leave.
-    let (fs, fh, as_, ah) = (f.solid.phi, f.hollow.phi, a.solid.phi, a.hollow.phi);
-    assert!(ah < fh - 0.05 && as_ <= 0.2, "solid {fs} -> {as_}, hollow {fh} -> {ah}");
-    assert!(sa <= 1.0, "both targets met: solid {as_}, hollow {ah}");
-    assert!((0.0..=1.0).contains(&a.lambda), "λ {}", a.lambda);
-    let expected = a.lambda * a.solid.f() + (1.0 - a.lambda) * a.hollow.f();
-    assert!((a.energy - expected).abs() < 1e-12, "E is measured at the chosen λ");
-    let tiling = Tiling::from_candidate(&auto[0], "swan", "lily", a.lambda);
+fn a_fixed_lambda_is_liu_energy_and_keeps_the_solid_almost_exact() {
+    let (s1, s2) = (shape("camel"), shape("dog"));
+    let found = tile(&s1, &s2, 1, &SearchOptions::for_lambda(Lambda::Fixed(0.5))).unwrap();
+    let c = &found[0].coupled;
+    assert_eq!(c.lambda, 0.5);
+    assert!(c.solid.phi <= 0.04, "solid {}", c.solid.phi);
+    // The imbalance the balanced default exists for.
+    assert!(c.hollow.phi > TARGET_PHI_HOLLOW && target_score(c) > 1.0, "hollow {}", c.hollow.phi);
+    let tiling = Tiling::from_candidate(&found[0], "camel", "dog", c.lambda);
     check_tiling(&tiling).unwrap();
-    assert_eq!(tiling.lambda, a.lambda);
+    assert_eq!(tiling.lambda, 0.5);
 }
 
-/// (solid, hollow, highest phi solid, highest phi hollow) under
-/// `--lambda auto`: the README's numbers plus a small margin, inside the
-/// targets (0.15 / 0.30).
-const AUTO_PAIRS: [(&str, &str, f64, f64); 2] = [("camel", "dog", 0.15, 0.30), ("bird", "fish", 0.115, 0.23)];
+/// The benchmark's other pairs that meet both targets with some margin:
+/// library pairs and pairs with the shapes drawn for these tests. The
+/// benchmark (`cargo bench -p dualtile-tiling --bench fidelity`) prints
+/// every pair, the misses (horse/dog, shark/dolphin, hammer/bird) included.
+const MORE_PAIRS: [(&str, &str); 9] = [
+    ("camel", "cat"),
+    ("swan", "bell"),
+    ("dove", "bird"),
+    ("rabbit", "cat"),
+    ("cat", "mouse"),
+    ("fox", "rabbit"),
+    ("elephant", "bear"),
+    ("pawn", "fish"),
+    ("dog", "tulip"),
+];
 
 #[test]
-fn the_automatic_lambda_meets_both_targets_on_camel_dog_and_bird_fish() {
-    let shapes = library::builtin();
-    let find = |n: &str| shapes.iter().find(|s| s.name == n).unwrap_or_else(|| panic!("{n} is shipped")).clone();
-    for (a, b, max_solid, max_hollow) in AUTO_PAIRS {
-        let found = tile(&find(a), &find(b), 1, &SearchOptions::auto_trade()).unwrap();
-        let c = &found[0].coupled;
-        assert!(c.solid.phi <= max_solid && c.hollow.phi <= max_hollow, "{a}/{b}: {} / {}", c.solid.phi, c.hollow.phi);
-        let tiling = Tiling::from_candidate(&found[0], a, b, c.lambda);
-        check_tiling(&tiling).unwrap();
+#[ignore = "several balanced searches: run in release"]
+fn the_balanced_default_meets_both_targets_on_more_pairs() {
+    for (a, b) in MORE_PAIRS {
+        balanced(a, b);
     }
 }

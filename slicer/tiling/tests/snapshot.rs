@@ -53,7 +53,7 @@ fn a_searched_tiling_keeps_its_recorded_summary() {
     morph.weights = vec![0.5, 1.0];
     options.morph = morph;
     let found = tile(&s1, &s2, 1, &options).unwrap();
-    let tiling = Tiling::from_candidate(&found[0], "s1", "s2", 0.5);
+    let tiling = Tiling::from_candidate(&found[0], "s1", "s2", found[0].coupled.lambda);
     check_tiling(&tiling).unwrap();
     let svg = tiling.svg();
     let mut summary = format!(

@@ -33,7 +33,7 @@ fn fast_options(rule: Rule) -> SearchOptions {
 fn run(rule: Rule, s1: &Shape, s2: &Shape) -> Result<Option<Tiling>, String> {
     match tile(s1, s2, 1, &fast_options(rule)) {
         Ok(found) => {
-            let t = Tiling::from_candidate(&found[0], "s1", "s2", 0.5);
+            let t = Tiling::from_candidate(&found[0], "s1", "s2", found[0].coupled.lambda);
             check_tiling(&t).map_err(|e| format!("{}: {e}", rule.name()))?;
             Ok(Some(t))
         }

@@ -73,7 +73,7 @@ pub fn run(args: &LaserArgs) -> Result<(), Failure> {
             let options = SearchOptions::default();
             let found = tile(&s1, &s2, 1, &options).map_err(Failure::user)?;
             let best = found.first().ok_or_else(|| Failure::user("no valid tiling for these shapes"))?;
-            Tiling::from_candidate(best, &s1.name, &s2.name, options.morph.lambda)
+            Tiling::from_candidate(best, &s1.name, &s2.name, best.coupled.lambda)
         }
         _ => return Err(Failure::user("give --tiling, or --primary and --secondary")),
     };

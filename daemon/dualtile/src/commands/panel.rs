@@ -81,7 +81,7 @@ fn tiling(args: &PanelArgs) -> Result<Tiling, Failure> {
     let (s1, s2) = (shape(primary)?, shape(secondary)?);
     let options = SearchOptions::default();
     let best = tile(&s1, &s2, 1, &options).map_err(Failure::user)?;
-    let tiling = Tiling::from_candidate(&best[0], &s1.name, &s2.name, options.morph.lambda);
+    let tiling = Tiling::from_candidate(&best[0], &s1.name, &s2.name, best[0].coupled.lambda);
     tiling.write(&args.out).map_err(|e| Failure::user(format!("{}: cannot write: {e}", args.out.display())))?;
     Ok(tiling)
 }

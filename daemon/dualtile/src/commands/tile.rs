@@ -3,7 +3,7 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use dualtile_tiling::library;
-use dualtile_tiling::{Rule, SearchOptions, Shape, ShapeOptions, Tiling, suggest, tile};
+use dualtile_tiling::{Lambda, Rule, SearchOptions, Shape, ShapeOptions, Tiling, suggest, tile};
 use serde::Serialize;
 
 use crate::failure::Failure;
@@ -47,30 +47,17 @@ pub struct TileArgs {
     /// Also write the 2nd..K-th best schemes, to OUT/top-<rank>/.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=50))]
     pub top: u32,
-    /// λ of Liu's energy: weight of the solid shape's fidelity, in [0, 1];
-    /// `auto` chooses it per pair for the best max(φ solid / 0.15, φ hollow / 0.30).
-    #[arg(long, default_value = "0.5")]
+    /// `auto` (default) balances both shapes, aiming at φ solid ≤ 0.15 and
+    /// φ hollow ≤ 0.30; a number in [0, 1] is λ of Liu's energy, the weight
+    /// of the solid shape's fidelity (faster; 0.5 keeps the solid almost
+    /// exact and deforms the hollow).
+    #[arg(long, default_value = "auto")]
     pub lambda: String,
 }
 
-/// `--lambda`: a fixed λ (Liu's E), or the automatic trade-off.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum LambdaArg {
-    Fixed(f64),
-    Auto,
-}
-
-impl std::str::FromStr for LambdaArg {
-    type Err = Failure;
-    fn from_str(s: &str) -> Result<Self, Failure> {
-        if s == "auto" {
-            return Ok(Self::Auto);
-        }
-        match s.parse::<f64>() {
-            Ok(l) if (0.0..=1.0).contains(&l) => Ok(Self::Fixed(l)),
-            _ => Err(Failure::user(format!("--lambda must be between 0 and 1 or `auto`, got {s}"))),
-        }
-    }
+/// `--lambda`, parsed by the tiling crate's own rule.
+pub fn lambda(text: &str) -> Result<Lambda, Failure> {
+    text.parse().map_err(|e| Failure::user(format!("--lambda {e}")))
 }
 
 #[derive(Debug, Args)]
@@ -93,15 +80,9 @@ fn shape(spec: &str) -> Result<Shape, Failure> {
     library::resolve(spec, &ShapeOptions::default()).map_err(Failure::user)
 }
 
-fn options(rule: RuleArg, lambda: LambdaArg) -> SearchOptions {
-    let mut options = match lambda {
-        LambdaArg::Fixed(_) => SearchOptions::default(),
-        LambdaArg::Auto => SearchOptions::auto_trade(),
-    };
+fn options(rule: RuleArg, lambda: Lambda) -> SearchOptions {
+    let mut options = SearchOptions::for_lambda(lambda);
     options.rules = rule.rules();
-    if let LambdaArg::Fixed(l) = lambda {
-        options.morph.lambda = l;
-    }
     options
 }
 
@@ -111,10 +92,10 @@ fn write(tiling: &Tiling, dir: &Path) -> Result<(), Failure> {
 
 pub fn run_tile(args: &TileArgs) -> Result<(), Failure> {
     let (s1, s2) = (shape(&args.primary)?, shape(&args.secondary)?);
-    let options = options(args.rule, args.lambda.parse()?);
+    let options = options(args.rule, lambda(&args.lambda)?);
     let found = tile(&s1, &s2, args.top as usize, &options).map_err(Failure::user)?;
     for (rank, candidate) in found.iter().enumerate() {
-        // With `--lambda auto` each scheme carries the λ it was chosen at.
+        // A balanced search reports each scheme at the λ it was chosen at.
         let tiling = Tiling::from_candidate(candidate, &s1.name, &s2.name, candidate.coupled.lambda);
         let dir = if rank == 0 { args.out.clone() } else { args.out.join(format!("top-{}", rank + 1)) };
         write(&tiling, &dir)?;
@@ -163,7 +144,7 @@ pub fn run_suggest(args: &SuggestArgs) -> Result<(), Failure> {
         let place = args.library.as_ref().map_or_else(|| "the shipped library".to_owned(), |d| d.display().to_string());
         return Err(Failure::user(format!("{place}: no shapes to suggest from")));
     }
-    let options = options(RuleArg::Auto, LambdaArg::Fixed(0.5));
+    let options = options(RuleArg::Auto, Lambda::Auto);
     let ranked = suggest(&s1, &shapes, args.top as usize, &options).map_err(Failure::user)?;
     let rejected = shapes
         .iter()
@@ -173,7 +154,7 @@ pub fn run_suggest(args: &SuggestArgs) -> Result<(), Failure> {
     let mut out = Suggestions { primary: s1.name.clone(), ranked: Vec::new(), rejected };
     for (i, s) in ranked.iter().enumerate() {
         let rank = i + 1;
-        let tiling = Tiling::from_candidate(&s.best, &s1.name, &s.shape.name, options.morph.lambda);
+        let tiling = Tiling::from_candidate(&s.best, &s1.name, &s.shape.name, s.best.coupled.lambda);
         let folder = (rank <= args.top as usize).then(|| format!("{rank}-{}", s.shape.name));
         if let Some(folder) = &folder {
             write(&tiling, &args.out.join(folder))?;

@@ -11,7 +11,7 @@ pub fn tiling(primary: &str, secondary: &str, rule: Rule) -> Tiling {
     let mut options = SearchOptions::default();
     options.rules = vec![rule];
     let found = tile(&s1, &s2, 1, &options).expect("the pair tiles under this rule");
-    Tiling::from_candidate(&found[0], primary, secondary, options.morph.lambda)
+    Tiling::from_candidate(&found[0], primary, secondary, found[0].coupled.lambda)
 }
 
 fn point_segment(p: Point, a: Point, b: Point) -> f64 {
