@@ -4,11 +4,14 @@
 use dualtile_geom::{BoundingBox, Point, Polygon};
 use dualtile_tiling::{Rule, SearchOptions, ShapeOptions, Tiling, library, tile};
 
-/// The best tiling of two shipped shapes under one rule.
+/// The best tiling of two shipped shapes under one rule, at λ = 0.5.
 pub fn tiling(primary: &str, secondary: &str, rule: Rule) -> Tiling {
     let shape = |name: &str| library::resolve(name, &ShapeOptions::default()).expect("a shipped shape");
     let (s1, s2) = (shape(primary), shape(secondary));
-    let mut options = SearchOptions::default();
+    // Liu's E at λ = 0.5: the fixed tilings these tests were written
+    // against (the bounds below depend on the tiles' shapes), and faster
+    // than the balanced default.
+    let mut options = SearchOptions::liu(0.5);
     options.rules = vec![rule];
     let found = tile(&s1, &s2, 1, &options).expect("the pair tiles under this rule");
     Tiling::from_candidate(&found[0], primary, secondary, found[0].coupled.lambda)
