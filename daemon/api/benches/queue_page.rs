@@ -31,7 +31,7 @@ async fn main() {
             let text =
                 format!(r#"{{"kind": "print", "name": "part number {i} for the shelf", "gcode": "p{i}.gcode"}}"#);
             let spec = JobSpec::parse(&text).unwrap();
-            let job = store.insert(&NewJob { spec, owner: owners[i % 4].into(), files: None }).unwrap();
+            let job = store.insert(&NewJob { spec, owner: owners[i % 4].into(), files: None, held: false }).unwrap();
             // A mix of states, as a busy queue has.
             let path: &[JobState] = match i % 5 {
                 0 => &[],

@@ -184,7 +184,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let store = Store::open_shared(dir.path()).unwrap();
         let spec = crate::JobSpec::parse(r#"{"kind": "print", "name": "p", "gcode": "p.gcode"}"#).unwrap();
-        let job = store.insert(&NewJob { spec, owner: "ann".into(), files: None }).unwrap();
+        let job = store.insert(&NewJob { spec, owner: "ann".into(), files: None, held: false }).unwrap();
         store.transition(job.id, JobState::Ready, Change::default()).unwrap();
         store.transition(job.id, JobState::Cancelled, Change::message("cancelled by ann")).unwrap();
         assert!(store.transition(job.id, JobState::Done, Change::default()).is_err());
