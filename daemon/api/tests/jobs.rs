@@ -120,7 +120,10 @@ async fn a_tiling_job_is_computed_by_the_real_pipeline_with_stage_progress() {
     let id = daemon.submit_accepted(body).await;
     let job = daemon.wait_job(id, None, |j| state(j) == "done" || state(j) == "failed").await;
     assert_eq!(state(&job), "done", "{job}");
-    assert_eq!(job["artifacts"], serde_json::json!(["report.json", "tiling.json", "tiling.png", "tiling.svg"]));
+    assert_eq!(
+        job["artifacts"],
+        serde_json::json!(["fidelity.png", "report.json", "tiling.json", "tiling.png", "tiling.svg"])
+    );
     assert!(job["message"].as_str().unwrap().contains("flip1 tiling"), "{job}");
     let tiling = daemon.http.get(daemon.url(&format!("/api/jobs/{id}/artifacts/tiling.json"))).send().await.unwrap();
     let tiling: serde_json::Value = tiling.json().await.unwrap();

@@ -130,7 +130,7 @@ fn run_computes_a_tiling_job_locally_with_its_files_and_a_summary() {
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
     assert_eq!(report["tiling"]["rule"], "flip1");
-    for name in ["tiling.json", "tiling.svg", "tiling.png"] {
+    for name in ["tiling.json", "tiling.svg", "tiling.png", "fidelity.png"] {
         assert!(out.join(name).is_file(), "{name}");
     }
     // A bad option is the user's mistake, named by its path.

@@ -15,7 +15,9 @@ fn swan_and_lily_from_the_library_writes_the_panel_files() {
     let out = tempfile::tempdir().unwrap();
     let dir = out.path().join("panel");
     assert_success(&dualtile(&swan_lily("prusa-mk3s", &["--size", "200x150", "--scale", "0.6", "--out", arg(&dir)])));
-    for f in ["panel.stl", "panel.3mf", "panel.svg", "panel.png", "panel.json", "tiling.json", "pattern.png"] {
+    for f in
+        ["panel.stl", "panel.3mf", "panel.svg", "panel.png", "panel.json", "tiling.json", "pattern.png", "fidelity.png"]
+    {
         assert!(dir.join(f).is_file(), "{f} missing");
     }
     let summary = read_json(&dir.join("panel.json"));

@@ -8,7 +8,7 @@ fn tile_writes_the_three_files_for_library_names() {
     let out = tempfile::tempdir().unwrap();
     let dir = out.path().join("camel-dog");
     assert_success(&dualtile(&["tile", "--primary", "camel", "--secondary", "dog", "--out", arg(&dir)]));
-    for f in ["tiling.json", "tiling.svg", "tiling.png"] {
+    for f in ["tiling.json", "tiling.svg", "tiling.png", "fidelity.png"] {
         assert!(dir.join(f).is_file(), "{f} missing");
     }
     let json = read_json(&dir.join("tiling.json"));

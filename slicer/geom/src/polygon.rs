@@ -184,6 +184,11 @@ impl Polygon {
         winding != 0
     }
 
+    /// Distance from `p` to the nearest point of the ring (0 on it; the inside is not filled in).
+    pub fn boundary_distance(&self, p: Point) -> f64 {
+        self.edges().map(|(a, b)| crate::simplify::distance_to_segment(p, a, b)).fold(f64::INFINITY, f64::min)
+    }
+
     /// The first pair of non-adjacent edges that touch or cross, if any.
     /// Edges are indexed by their start vertex. Sort-and-sweep over x, so
     /// typical rings of thousands of points are checked in near-linear time.

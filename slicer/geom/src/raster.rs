@@ -3,7 +3,8 @@
 //!
 //! This is the one rasteriser of the workspace; every stage's preview goes
 //! through it, so colours, the y flip and the size limits agree everywhere.
-use tiny_skia::{FillRule, Paint, PathBuilder, Pixmap, Stroke, Transform};
+use noto_sans_mono_bitmap::{FontWeight, RasterHeight, get_raster, get_raster_width};
+use tiny_skia::{FillRule, Mask, Paint, PathBuilder, Pixmap, Stroke, Transform};
 
 use crate::{BoundingBox, Point, Polygon, Region};
 
@@ -29,6 +30,12 @@ const MIN_RING_STROKE_PX: f64 = 0.5;
 /// Narrowest stroke of an open polyline, in pixels: tool paths in a small
 /// thumbnail must stay visible, so they never drop below one pixel.
 const MIN_POLYLINE_STROKE_PX: f64 = 1.0;
+
+/// Labels are Noto Sans Mono pre-rasterised at this line height: no font
+/// file, no system fonts, the same pixels on every machine.
+const TEXT_HEIGHT: RasterHeight = RasterHeight::Size24;
+/// Line height of [`Raster::text`], px.
+pub const TEXT_LINE_PX: u32 = 24;
 
 /// A picture of part of the plane (mm, y up) at a fixed number of pixels per mm.
 #[derive(Debug, Clone)]
@@ -104,18 +111,120 @@ impl Raster {
     }
 
     fn fill(&mut self, path: Option<tiny_skia::Path>, fill: Rgba) -> &mut Self {
+        self.fill_masked(path, fill, None)
+    }
+
+    fn fill_masked(&mut self, path: Option<tiny_skia::Path>, fill: Rgba, mask: Option<&Mask>) -> &mut Self {
         if let Some(path) = path {
-            self.pixmap.fill_path(&path, &paint(fill), FillRule::EvenOdd, Transform::identity(), None);
+            self.pixmap.fill_path(&path, &paint(fill), FillRule::EvenOdd, Transform::identity(), mask);
         }
         self
     }
 
     fn stroke(&mut self, path: Option<tiny_skia::Path>, colour: Rgba, width_px: f64) -> &mut Self {
+        self.stroke_masked(path, colour, width_px, None)
+    }
+
+    fn stroke_masked(
+        &mut self,
+        path: Option<tiny_skia::Path>,
+        colour: Rgba,
+        width_px: f64,
+        mask: Option<&Mask>,
+    ) -> &mut Self {
         if let Some(path) = path {
             let stroke = Stroke { width: width_px as f32, ..Stroke::default() };
-            self.pixmap.stroke_path(&path, &paint(colour), &stroke, Transform::identity(), None);
+            self.pixmap.stroke_path(&path, &paint(colour), &stroke, Transform::identity(), mask);
         }
         self
+    }
+
+    /// Where `region` covers the image, anti-aliased: what [`Raster::fill_polygon_within`] and
+    /// [`Raster::stroke_polygon_within`] draw through.
+    pub fn mask(&self, region: &Region) -> Option<RasterMask> {
+        let mut mask = Mask::new(self.width(), self.height())?;
+        if let Some(path) = self.path(region.rings().map(Polygon::points), true) {
+            mask.fill_path(&path, FillRule::EvenOdd, true, Transform::identity());
+        }
+        Some(RasterMask(mask))
+    }
+
+    /// [`Raster::fill_polygon`], drawn only inside `mask`: a tile's fill on the piece that was made of it.
+    pub fn fill_polygon_within(&mut self, polygon: &Polygon, fill: Rgba, mask: &RasterMask) -> &mut Self {
+        let path = self.path(std::iter::once(polygon.points()), true);
+        self.fill_masked(path, fill, Some(&mask.0))
+    }
+
+    /// [`Raster::stroke_polygon`], drawn only inside `mask`.
+    pub fn stroke_polygon_within(
+        &mut self,
+        polygon: &Polygon,
+        colour: Rgba,
+        width_mm: f64,
+        mask: &RasterMask,
+    ) -> &mut Self {
+        let path = self.path(std::iter::once(polygon.points()), true);
+        self.stroke_masked(path, colour, (width_mm * self.px_per_mm).max(MIN_RING_STROKE_PX), Some(&mask.0))
+    }
+
+    /// The outlines of every ring of `region`.
+    pub fn stroke_region(&mut self, region: &Region, colour: Rgba, width_mm: f64) -> &mut Self {
+        let path = self.path(region.rings().map(Polygon::points), true);
+        self.stroke(path, colour, (width_mm * self.px_per_mm).max(MIN_RING_STROKE_PX))
+    }
+
+    /// Width of `text` as [`Raster::text`] draws it, px.
+    pub fn text_width_px(text: &str) -> u32 {
+        (text.chars().count() * get_raster_width(FontWeight::Regular, TEXT_HEIGHT)) as u32
+    }
+
+    /// One line of text, its top-left corner at pixel (`x`, `y`), [`TEXT_LINE_PX`] high. Printable ASCII and
+    /// φ; anything else shows as `?`. φ is not in the font's Basic Latin set: it is drawn as `o` and `|` in
+    /// one cell, which in a monospaced face is the letter's shape (a bowl crossed by a stem).
+    pub fn text(&mut self, x: i64, y: i64, text: &str, colour: Rgba) -> &mut Self {
+        let advance = get_raster_width(FontWeight::Regular, TEXT_HEIGHT) as i64;
+        for (k, c) in text.chars().enumerate() {
+            let parts: &[char] = match c {
+                'φ' | 'ϕ' => &['o', '|'],
+                ' '..='~' => &[c],
+                _ => &['?'],
+            };
+            let mut cover = vec![0u8; advance as usize * TEXT_LINE_PX as usize];
+            for &part in parts {
+                if let Some(glyph) = get_raster(part, FontWeight::Regular, TEXT_HEIGHT) {
+                    for (slot, &v) in cover.iter_mut().zip(glyph.pixels()) {
+                        *slot = (*slot).max(v);
+                    }
+                }
+            }
+            let x0 = x + k as i64 * advance;
+            for (i, &v) in cover.iter().enumerate() {
+                let (gx, gy) = (x0 + (i as i64 % advance), y + (i as i64 / advance));
+                if v > 0 {
+                    self.blend(gx, gy, colour, v);
+                }
+            }
+        }
+        self
+    }
+
+    /// `colour` over pixel (x, y) with coverage `cover` / 255.
+    fn blend(&mut self, x: i64, y: i64, colour: Rgba, cover: u8) {
+        let (w, h) = (i64::from(self.width()), i64::from(self.height()));
+        if x < 0 || y < 0 || x >= w || y >= h {
+            return;
+        }
+        let index = (y * w + x) as usize;
+        let alpha = f32::from(cover) / 255.0 * f32::from(colour[3]) / 255.0;
+        let dst = self.pixmap.pixels()[index];
+        // Premultiplied source over: straight colour times its alpha plus what shows through.
+        let mix = |src: u8, dst: u8| (f32::from(src) * alpha + f32::from(dst) * (1.0 - alpha)).round() as u8;
+        let a = (alpha * 255.0 + f32::from(dst.alpha()) * (1.0 - alpha)).round() as u8;
+        let (r, g, b) = (mix(colour[0], dst.red()), mix(colour[1], dst.green()), mix(colour[2], dst.blue()));
+        let blended = tiny_skia::PremultipliedColorU8::from_rgba(r.min(a), g.min(a), b.min(a), a);
+        if let Some(p) = blended {
+            self.pixmap.pixels_mut()[index] = p;
+        }
     }
 
     /// A filled region; holes stay open (even-odd over all its rings).
@@ -161,6 +270,10 @@ impl Raster {
         self.pixmap.encode_png().map_err(|e| RasterError::Encode(e.to_string()))
     }
 }
+
+/// A coverage mask the size of one [`Raster`], made by [`Raster::mask`].
+#[derive(Debug, Clone)]
+pub struct RasterMask(Mask);
 
 fn colour(c: Rgba) -> tiny_skia::Color {
     tiny_skia::Color::from_rgba8(c[0], c[1], c[2], c[3])

@@ -43,7 +43,7 @@ pub fn simplify_polyline(points: &[Point], tolerance_mm: f64) -> Vec<Point> {
     points.iter().zip(keep).filter_map(|(p, k)| k.then_some(*p)).collect()
 }
 
-fn distance_to_segment(p: Point, a: Point, b: Point) -> f64 {
+pub fn distance_to_segment(p: Point, a: Point, b: Point) -> f64 {
     let d = b - a;
     let len2 = d.length_squared();
     if len2 <= 0.0 {

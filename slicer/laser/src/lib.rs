@@ -20,13 +20,14 @@
 pub mod design;
 pub mod dxf;
 pub mod paths;
+mod preview;
 pub mod report;
 pub mod svg;
 pub mod topology;
 
 use std::path::Path;
 
-use dualtile_geom::raster::{Raster, Rgba};
+use dualtile_geom::raster::Rgba;
 use dualtile_geom::{BoundingBox, DAffine2, Point, Region};
 use dualtile_profiles::{LaserCutter, OperationColors, Sheet};
 use dualtile_tiling::{TileKind, Tiling};
@@ -160,6 +161,8 @@ pub struct LaserJob {
     pub cut_length_mm: f64,
     pub travel_length_mm: f64,
     pub estimated_time_s: f64,
+    /// The tiling's tiles that overlap the sheet, in sheet coordinates (for preview.png).
+    pub tiles: Vec<(TileKind, dualtile_geom::Polygon)>,
 }
 
 /// Tiles a sheet may hold before planning refuses (a guard against a tiny scale).
@@ -236,6 +239,7 @@ impl LaserJob {
             cut_length_mm,
             travel_length_mm,
             estimated_time_s,
+            tiles: preview::sheet_tiles(tiling, layout.placement, [w, h]),
         })
     }
 
@@ -262,14 +266,9 @@ impl LaserJob {
         report::LaserReport::of(self)
     }
 
-    /// The two pieces in two colours on white (the kerf channels stay white).
+    /// The two pieces on white (the kerf channels stay white), each tile in its kind's two tones, outlined.
     pub fn preview_png(&self) -> Result<Vec<u8>, dualtile_geom::raster::RasterError> {
-        let view = self.extent().expanded(2.0);
-        let px_per_mm = 4.0_f64.min(1600.0 / view.size().max_element());
-        let mut raster = Raster::new(view, px_per_mm, [255, 255, 255, 255])?;
-        raster.fill_region(&self.solid_piece, SOLID_RGBA);
-        raster.fill_region(&self.hollow_piece, HOLLOW_RGBA);
-        raster.encode_png()
+        preview::png(self)
     }
 
     /// Writes cut.svg, cut.dxf, laser.json and preview.png into `dir` (created if needed).

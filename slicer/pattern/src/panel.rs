@@ -7,19 +7,15 @@
 //! through-hole is ever open to the edge or thinner than the border there.
 use std::path::Path;
 
-use dualtile_geom::raster::{Raster, RasterError};
-use dualtile_geom::svg::{Style, SvgDocument};
 use dualtile_geom::tolerance::AREA_EPS_MM2;
 use dualtile_geom::{BoundingBox, Join, Point, Polygon, Region};
 use dualtile_mesh::Mesh;
 use dualtile_profiles::Printer;
-use dualtile_tiling::output::{HOLLOW_RGBA, SOLID_RGBA};
 use serde::Serialize;
 
 use crate::Pattern;
 use crate::connectors::disc;
 use crate::extrude::{ExtrudeError, extrude};
-use crate::preview::hex;
 
 /// How far an elliptic outline's chords may stray from the true curve.
 const OUTLINE_ERROR_MM: f64 = 0.01;
@@ -118,6 +114,8 @@ pub struct Panel {
     /// The pattern's connector sites that fell inside the solid, in panel
     /// coordinates (the FEM stage's connectors, see [`Panel::mid_surface`]).
     pub connectors: Vec<Point>,
+    /// The pattern's solid tiles that overlap the outline, in panel coordinates (for the previews).
+    pub solid_tiles: Vec<Polygon>,
 }
 
 /// What panel.json says about a panel.
@@ -228,8 +226,10 @@ pub fn panel(pattern: &Pattern, options: &PanelOptions) -> Result<Panel, PanelEr
         .map(|c| c.position + shift)
         .filter(|&p| solid.contains(p))
         .collect();
+    let solid_tiles = pattern.solid_tiles_within(window).iter().map(|t| t.translated(shift)).collect();
     Ok(Panel {
         connectors,
+        solid_tiles,
         size_mm: size,
         outline,
         solid,
@@ -240,9 +240,6 @@ pub fn panel(pattern: &Pattern, options: &PanelOptions) -> Result<Panel, PanelEr
         outline_kind: options.outline,
     })
 }
-
-/// Largest preview side in pixels.
-const PREVIEW_PX: f64 = 1000.0;
 
 impl Panel {
     pub fn size(&self) -> Point {
@@ -261,33 +258,6 @@ impl Panel {
             volume_mm3: self.mesh.volume(),
             triangles: self.mesh.triangles.len(),
         }
-    }
-
-    fn view(&self) -> BoundingBox {
-        let b = self.outline.bbox();
-        b.expanded(0.02 * b.size().max_element())
-    }
-
-    /// Top view: the solid in teal, the holes in the tiling's sand.
-    pub fn svg(&self) -> String {
-        let view = self.view();
-        let mut doc = SvgDocument::new(view);
-        for hole in &self.holes {
-            doc.polygon(hole, &Style::filled(&hex(HOLLOW_RGBA)));
-        }
-        doc.region(&self.solid, &Style::filled(&hex(SOLID_RGBA)));
-        doc.finish()
-    }
-
-    pub fn png(&self) -> Result<Vec<u8>, RasterError> {
-        let view = self.view();
-        let px_per_mm = (PREVIEW_PX / view.size().max_element()).min(10.0);
-        let mut raster = Raster::new(view, px_per_mm, [255, 255, 255, 255])?;
-        for hole in &self.holes {
-            raster.fill_polygon(hole, HOLLOW_RGBA);
-        }
-        raster.fill_region(&self.solid, SOLID_RGBA);
-        raster.encode_png()
     }
 
     /// Writes panel.stl, panel.3mf, panel.svg, panel.png and panel.json into `dir` (created if needed).

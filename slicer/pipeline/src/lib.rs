@@ -8,7 +8,7 @@
 //! and a caller stops a run by setting the cancel flag of its [`Control`]
 //! (checked between stages and inside the long ones).
 //!
-//! Targets ([`targets`]): `tiling` (tiling.json/svg/png), `panel` (the
+//! Targets ([`targets`]): `tiling` (tiling.json/svg/png, fidelity.png), `panel` (the
 //! tiling's connectors and a flat panel, panel.stl/3mf/svg/png/json, then
 //! the machine stage), and — as their stage crates land — `laser`, `shell`. The machine stages
 //! ([`stages::fdm`], [`stages::sla`]) turn any finished mesh into
@@ -43,6 +43,7 @@ pub const RESERVED_NAMES: &[&str] = &[
     "tiling.json",
     "tiling.svg",
     "tiling.png",
+    dualtile_tiling::output::FIDELITY_PNG,
     PRINT_GCODE,
     REPORT_JSON,
     stages::LAYERS_PNG,

@@ -36,7 +36,7 @@ pub fn load_shape(field: &str, spec: &str, files: &Path) -> Result<Shape, Pipeli
 
 /// The tiling stage: the best tiling of the spec's shapes (with one shape,
 /// of it and the library shape that suits it best), written as tiling.json,
-/// tiling.svg and tiling.png.
+/// tiling.svg, tiling.png and fidelity.png.
 pub fn tiling(
     shapes: &[String],
     files: &Path,

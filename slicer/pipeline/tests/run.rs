@@ -45,7 +45,7 @@ fn a_tiling_job_writes_readable_files_a_report_and_reports_progress_in_order() {
     let inputs = Inputs { files: out.path(), profiles: &profiles };
     let report = dualtile_pipeline::run(&spec, &inputs, out.path(), Control::new(&record, &cancel)).unwrap();
 
-    assert_eq!(report.artifacts, ["tiling.json", "tiling.png", "tiling.svg", "report.json"]);
+    assert_eq!(report.artifacts, ["fidelity.png", "tiling.json", "tiling.png", "tiling.svg", "report.json"]);
     let tiling = dualtile_tiling::Tiling::read(&out.path().join("tiling.json")).unwrap();
     assert_eq!(tiling.rule, dualtile_tiling::Rule::Flip1, "options.tiling.rule reached the search");
     let summary = report.tiling.as_ref().unwrap();

@@ -567,5 +567,5 @@ pub fn measured(
     };
     let (solid, hollow) = (measure(&t1, &a1), measure(&t2, &a2));
     let energy = lambda * solid.f() + (1.0 - lambda) * hollow.f();
-    Some(Coupled { arcs, t1, t2, solid, hollow, energy, lambda, weights, s2_aligned: a2 })
+    Some(Coupled { arcs, t1, t2, solid, hollow, energy, lambda, weights, s2_aligned: a2, s1_aligned: a1 })
 }

@@ -24,5 +24,6 @@ pub mod tar;
 pub use rules::{Layout, Rule, TileKind};
 pub use search::{Candidate, SearchError, SearchOptions, Suggestion, suggest, tile};
 pub mod output;
+pub mod tones;
 
 pub use output::{Fidelity, Tiling, TilingFileError};

@@ -107,6 +107,8 @@ pub struct Coupled {
     pub weights: [f64; 4],
     /// S2 as aligned to T2 (for previews).
     pub s2_aligned: Polygon,
+    /// S1 as aligned to T1 when `solid.phi` was measured (for fidelity.png).
+    pub s1_aligned: Polygon,
 }
 
 /// Where S2 meets M: for an arc-length fraction along M, the fraction along
@@ -431,10 +433,21 @@ pub fn morph(
         let (_, along, s2_aligned) = s2_arcs(alignment);
         let s2_fit = similarity_fit(&along, t2.points());
         let s2_aligned = s2_aligned.transformed(s2_fit);
-        let (solid, _) = deformation(&t1, &s1.outline.transformed(s1_fit), &Tar::of(&t1, n), &tar_s1, 0);
+        let (solid, s1_aligned) = deformation(&t1, &s1.outline.transformed(s1_fit), &Tar::of(&t1, n), &tar_s1, 0);
         let (hollow, s2_aligned) = deformation(&t2, &s2_aligned, &Tar::of(&t2, n), &tar_s2, options.icp_steps);
         let energy = options.lambda * solid.f() + (1.0 - options.lambda) * hollow.f();
-        Some(Coupled { arcs, t1, t2, solid, hollow, energy, lambda: options.lambda, weights: w, s2_aligned })
+        Some(Coupled {
+            arcs,
+            t1,
+            t2,
+            solid,
+            hollow,
+            energy,
+            lambda: options.lambda,
+            weights: w,
+            s2_aligned,
+            s1_aligned,
+        })
     };
 
     // One coupled pair from finished arcs; S2's alignment starts from the
@@ -442,11 +455,22 @@ pub fn morph(
     let evaluate_arcs = |arcs: [Vec<Point>; 4], from: &Coupled, w: [f64; 4]| -> Option<Coupled> {
         let (t1, t2) = layout.couple(&arcs).ok()?;
         let s1_fit = similarity_fit(&s1_points, t1.points());
-        let (solid, _) = deformation(&t1, &s1.outline.transformed(s1_fit), &Tar::of(&t1, n), &tar_s1, 0);
+        let (solid, s1_aligned) = deformation(&t1, &s1.outline.transformed(s1_fit), &Tar::of(&t1, n), &tar_s1, 0);
         let guess = from.s2_aligned.transformed(similarity_fit(from.t2.points(), t2.points()));
         let (hollow, s2_aligned) = deformation(&t2, &guess, &Tar::of(&t2, n), &tar_s2, options.icp_steps);
         let energy = options.lambda * solid.f() + (1.0 - options.lambda) * hollow.f();
-        Some(Coupled { arcs, t1, t2, solid, hollow, energy, lambda: options.lambda, weights: w, s2_aligned })
+        Some(Coupled {
+            arcs,
+            t1,
+            t2,
+            solid,
+            hollow,
+            energy,
+            lambda: options.lambda,
+            weights: w,
+            s2_aligned,
+            s1_aligned,
+        })
     };
     let better = |c: &Option<Coupled>, best: &Option<Coupled>| match (c, best) {
         (Some(c), Some(b)) => c.energy < b.energy,

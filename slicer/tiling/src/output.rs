@@ -9,13 +9,13 @@ use thiserror::Error;
 
 use crate::rules::{Rule, TileKind};
 use crate::search::Candidate;
+use crate::tones::{self, SOURCE_RGBA, hex, tone_rgba};
 
-/// Solid tiles in the previews: a dark teal.
-pub const SOLID_RGBA: Rgba = [0x1f, 0x4e, 0x5f, 0xff];
-/// Hollow tiles in the previews: a light sand, far from the teal in lightness.
-pub const HOLLOW_RGBA: Rgba = [0xf2, 0xd8, 0xa7, 0xff];
-/// Tiling vertices in the previews.
-pub const VERTEX_RGBA: Rgba = [0xd6, 0x27, 0x28, 0xff];
+pub use crate::tones::{HOLLOW_TONES, OUTLINE_RGBA, SOLID_TONES, VERTEX_RGBA};
+/// The first solid tone, for a picture that paints the solid in one colour.
+pub const SOLID_RGBA: Rgba = SOLID_TONES[0];
+/// The first hollow tone, far from the teals in lightness.
+pub const HOLLOW_RGBA: Rgba = HOLLOW_TONES[0];
 /// Preview resolution.
 pub const PNG_PX_PER_MM: f64 = 4.0;
 
@@ -75,6 +75,20 @@ pub struct Tiling {
     pub tar: Fidelity,
     /// Weight of S1 in each coupled arc (1 = that arc is S1's, unchanged).
     pub arc_weights: [f64; 4],
+    /// Each source shape as aligned onto the period's first tile of its kind
+    /// when its φ was measured (fidelity.png draws them). Absent in a
+    /// tiling.json written before it was recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub aligned_sources: Option<AlignedSources>,
+}
+
+/// The source shapes in tiling coordinates, placed as their φ was measured.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AlignedSources {
+    /// S1 over the first solid tile.
+    pub solid: Vec<[f64; 2]>,
+    /// S2 (mirrored when `secondary_mirrored`) over the first hollow tile.
+    pub hollow: Vec<[f64; 2]>,
 }
 
 fn xy(p: Point) -> [f64; 2] {
@@ -84,6 +98,11 @@ fn xy(p: Point) -> [f64; 2] {
 impl Tiling {
     pub fn from_candidate(c: &Candidate, primary: &str, secondary: &str, lambda: f64) -> Self {
         let layout = &c.scheme.layout;
+        // The period's first placement carries T1 and T2 to the first tiles of tiling.json.
+        let first = layout.period.first().copied().unwrap_or(dualtile_geom::DAffine2::IDENTITY);
+        let placed = |p: &Polygon| p.transformed(first).points().iter().copied().map(xy).collect();
+        let aligned_sources =
+            Some(AlignedSources { solid: placed(&c.coupled.s1_aligned), hollow: placed(&c.coupled.s2_aligned) });
         let tiles = layout
             .period_tiles(&c.coupled.t1, &c.coupled.t2)
             .into_iter()
@@ -104,6 +123,7 @@ impl Tiling {
             match_cost: c.match_cost,
             tar: Fidelity { solid: c.coupled.solid.tar, hollow: c.coupled.hollow.tar },
             arc_weights: c.coupled.weights,
+            aligned_sources,
         }
     }
 
@@ -184,9 +204,19 @@ impl Tiling {
         BoundingBox { min: full.min + shrink, max: full.max - shrink }
     }
 
-    fn visible(&self) -> (BoundingBox, Vec<(TileKind, Polygon)>, Vec<Point>) {
+    /// The tiles the previews show (those overlapping [`Tiling::preview_view`]) and the tone each is drawn in:
+    /// tiles of one kind that touch get different tones.
+    pub fn preview_tiles(&self) -> (Vec<(TileKind, Polygon)>, Vec<u8>) {
         let view = self.preview_view();
         let tiles: Vec<_> = self.patch(-3..=5).into_iter().filter(|(_, p)| p.bbox().overlaps(&view)).collect();
+        let tones = tones::tones_of(&tiles);
+        (tiles, tones)
+    }
+
+    /// The tiles, their tones and the tiling vertices inside [`Tiling::preview_view`].
+    fn visible(&self) -> Visible {
+        let view = self.preview_view();
+        let (tiles, tones) = self.preview_tiles();
         let [a, b] = self.lattice();
         let mut vertices = Vec::new();
         for i in -3..=5 {
@@ -199,17 +229,18 @@ impl Tiling {
                 }
             }
         }
-        (view, tiles, vertices)
+        (view, tiles, tones, vertices)
     }
 
+    /// About three by three periods: every tile filled in one of its kind's two tones (tiles of one kind
+    /// that touch differ) and outlined, the tiling vertices marked.
     pub fn svg(&self) -> String {
-        let (view, tiles, vertices) = self.visible();
+        let (view, tiles, tones, vertices) = self.visible();
         let mut doc = SvgDocument::new(view);
-        let hex = |c: Rgba| format!("#{:02x}{:02x}{:02x}", c[0], c[1], c[2]);
-        let stroke = view.diagonal() * 0.0008;
-        for (kind, poly) in &tiles {
-            let fill = if *kind == TileKind::Solid { SOLID_RGBA } else { HOLLOW_RGBA };
-            doc.polygon(poly, &Style::filled(&hex(fill)).with_stroke("#333333", stroke));
+        let stroke = view.diagonal() * 0.0012;
+        let outline = hex(OUTLINE_RGBA);
+        for ((kind, poly), tone) in tiles.iter().zip(&tones) {
+            doc.polygon(poly, &Style::filled(&hex(tone_rgba(*kind, *tone))).with_stroke(&outline, stroke));
         }
         for v in vertices {
             doc.circle(v, view.diagonal() * 0.003, &Style::filled(&hex(VERTEX_RGBA)));
@@ -217,27 +248,117 @@ impl Tiling {
         doc.finish()
     }
 
+    /// The same picture as [`Tiling::svg`], as PNG bytes.
     pub fn png(&self) -> Result<Vec<u8>, RasterError> {
-        let (view, tiles, vertices) = self.visible();
+        let (view, tiles, tones, vertices) = self.visible();
         // Keep big tilings within a sensible image size.
         let px_per_mm = PNG_PX_PER_MM.min(1600.0 / view.size().max_element().max(1.0));
         let mut raster = Raster::new(view, px_per_mm, [255, 255, 255, 255])?;
-        for (kind, poly) in &tiles {
-            raster.fill_polygon(poly, if *kind == TileKind::Solid { SOLID_RGBA } else { HOLLOW_RGBA });
-            raster.stroke_polygon(poly, [0x33, 0x33, 0x33, 0xff], 0.6 / px_per_mm);
+        for ((kind, poly), tone) in tiles.iter().zip(&tones) {
+            raster.fill_polygon(poly, tone_rgba(*kind, *tone));
+        }
+        for (_, poly) in &tiles {
+            raster.stroke_polygon(poly, OUTLINE_RGBA, 1.2 / px_per_mm);
         }
         for v in vertices {
-            raster.dot(v, 3.0 / px_per_mm, VERTEX_RGBA);
+            raster.dot(v, 2.6 / px_per_mm, VERTEX_RGBA);
         }
         raster.encode_png()
     }
 
-    /// Writes tiling.json, tiling.svg and tiling.png into `dir` (created if needed).
+    /// The period's first tile of `kind`.
+    fn first_tile(&self, kind: TileKind) -> Option<Polygon> {
+        self.tiles.iter().find(|t| t.kind == kind).map(Tile::polygon)
+    }
+
+    /// fidelity.png: each source shape over the tile it became (the solid on the left, the hollow on the
+    /// right, at one scale), aligned as its φ was measured, with φ written under it. The tile is filled,
+    /// the source drawn as a vermilion outline, so where they differ — the area φ counts — is where the
+    /// outline leaves the fill.
+    pub fn fidelity_png(&self) -> Result<Vec<u8>, RasterError> {
+        const PANEL_PX: f64 = 520.0;
+        const MARGIN_PX: f64 = 28.0;
+        let line = f64::from(dualtile_geom::raster::TEXT_LINE_PX);
+        let sources = self.aligned_sources.as_ref();
+        let ring = |points: &[[f64; 2]]| {
+            Polygon::from_points_unchecked(points.iter().map(|&[x, y]| Point::new(x, y)).collect())
+        };
+        let kinds = [
+            (TileKind::Solid, &self.primary, self.fidelity.solid, sources.map(|s| ring(&s.solid)), false),
+            (
+                TileKind::Hollow,
+                &self.secondary,
+                self.fidelity.hollow,
+                sources.map(|s| ring(&s.hollow)),
+                self.secondary_mirrored,
+            ),
+        ];
+        let groups: Vec<_> = kinds
+            .into_iter()
+            .filter_map(|(kind, name, phi, source, mirrored)| {
+                let tile = self.first_tile(kind)?;
+                let bbox = source.as_ref().map_or(tile.bbox(), |s| tile.bbox().union(s.bbox()));
+                Some((kind, name, phi, tile, source, mirrored, bbox))
+            })
+            .collect();
+        // One scale for both, so the picture also shows how big each tile is beside the other.
+        let largest = groups.iter().map(|g| g.6.size().max_element()).fold(0.0, f64::max).max(1e-6);
+        let px_per_mm = PANEL_PX / largest;
+        let (margin, text_band) = (MARGIN_PX / px_per_mm, (3.0 * line + MARGIN_PX) / px_per_mm);
+        let panel_mm = PANEL_PX / px_per_mm;
+        // Panel k spans x in [margin + k·(panel + margin), … + panel], y in [margin, margin + panel]; the labels
+        // go in the band below y = 0.
+        let width = groups.len() as f64 * (panel_mm + margin) + margin;
+        let view = BoundingBox { min: Point::new(0.0, -text_band), max: Point::new(width, panel_mm + 2.0 * margin) };
+        let mut raster = Raster::new(view, px_per_mm, [255, 255, 255, 255])?;
+        let ink = OUTLINE_RGBA;
+        for (k, (kind, name, phi, tile, source, mirrored, bbox)) in groups.iter().enumerate() {
+            let centre = Point::new(margin / 2.0 + (k as f64 + 0.5) * (panel_mm + margin), margin + panel_mm / 2.0);
+            let shift = centre - bbox.center();
+            let tile = tile.translated(shift);
+            raster.fill_polygon(&tile, tone_rgba(*kind, 0));
+            raster.stroke_polygon(&tile, ink, 1.0 / px_per_mm);
+            if let Some(source) = source {
+                raster.stroke_polygon(&source.translated(shift), SOURCE_RGBA, 3.0 / px_per_mm);
+            }
+            let left = ((centre.x - panel_mm / 2.0) * px_per_mm).round() as i64;
+            let top = (view.max.y * px_per_mm).round() as i64;
+            let columns = (PANEL_PX / f64::from(Raster::text_width_px("m").max(1))) as usize;
+            let what = if *kind == TileKind::Solid { "solid" } else { "hollow" };
+            let mirror = if *mirrored { ", mirrored" } else { "" };
+            let label = fit_text(&format!("{what}: {name}{mirror}"), columns);
+            raster.text(left, top, &label, ink);
+            raster.text(left, top + line as i64, &format!("φ = {phi:.3}"), ink);
+            if source.is_none() {
+                raster.text(left, top + 2 * line as i64, &fit_text("(source not in tiling.json)", columns), ink);
+            }
+        }
+        raster.encode_png()
+    }
+
+    /// Writes tiling.json, tiling.svg, tiling.png and fidelity.png into `dir` (created if needed).
     pub fn write(&self, dir: &Path) -> std::io::Result<()> {
         std::fs::create_dir_all(dir)?;
         std::fs::write(dir.join("tiling.json"), self.to_json())?;
         std::fs::write(dir.join("tiling.svg"), self.svg())?;
         let png = self.png().map_err(std::io::Error::other)?;
-        std::fs::write(dir.join("tiling.png"), png)
+        std::fs::write(dir.join("tiling.png"), png)?;
+        let fidelity = self.fidelity_png().map_err(std::io::Error::other)?;
+        std::fs::write(dir.join(FIDELITY_PNG), fidelity)
     }
+}
+
+/// What the tiling previews draw: the view, its tiles with their tones, the tiling vertices in it.
+type Visible = (BoundingBox, Vec<(TileKind, Polygon)>, Vec<u8>, Vec<Point>);
+
+/// The file [`Tiling::write`] puts [`Tiling::fidelity_png`] in.
+pub const FIDELITY_PNG: &str = "fidelity.png";
+
+/// `text` cut to `columns` characters, with an ellipsis when cut.
+fn fit_text(text: &str, columns: usize) -> String {
+    if text.chars().count() <= columns {
+        return text.to_owned();
+    }
+    let kept: String = text.chars().take(columns.saturating_sub(3)).collect();
+    kept + "..."
 }

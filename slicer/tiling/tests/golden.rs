@@ -3,6 +3,7 @@
 mod common;
 
 use common::check_tiling;
+use dualtile_tiling::output::{HOLLOW_TONES, SOLID_TONES};
 use dualtile_tiling::{SearchOptions, Tiling, library, tile};
 
 /// (solid, hollow, rule, highest phi solid, highest phi hollow): the README's
@@ -42,14 +43,20 @@ fn run(pair: (&str, &str, &str, f64, f64)) {
     let svg = std::fs::read_to_string(dir.path().join("tiling.svg")).unwrap();
     assert!(svg.starts_with("<?xml") && svg.matches("<path").count() > 8);
     let png = tiny_skia::Pixmap::decode_png(&std::fs::read(dir.path().join("tiling.png")).unwrap()).unwrap();
-    // Both colours are there in quantity: a patch, not a single tile.
+    // Both kinds are there in quantity, each in both its tones: a patch, not a single tile.
     let (mut solid, mut hollow) = (0usize, 0usize);
+    let mut tones = [[0usize; 2]; 2];
     for p in png.pixels() {
         let c = p.demultiply();
-        let rgb = [c.red(), c.green(), c.blue()];
-        solid += usize::from(rgb == [0x1f, 0x4e, 0x5f]);
-        hollow += usize::from(rgb == [0xf2, 0xd8, 0xa7]);
+        let rgba = [c.red(), c.green(), c.blue(), 0xff];
+        for tone in 0..2 {
+            tones[0][tone] += usize::from(rgba == SOLID_TONES[tone]);
+            tones[1][tone] += usize::from(rgba == HOLLOW_TONES[tone]);
+        }
+        solid += usize::from(SOLID_TONES.contains(&rgba));
+        hollow += usize::from(HOLLOW_TONES.contains(&rgba));
     }
+    assert!(tones.iter().flatten().all(|&n| n > 0), "{a}/{b}: a tone is missing: {tones:?}");
     let total = png.pixels().len();
     assert!(solid > total / 10 && hollow > total / 10, "solid {solid} hollow {hollow} of {total}");
 }

@@ -38,7 +38,7 @@ pub struct TileArgs {
     /// The hollow shape: a file or a library name.
     #[arg(long)]
     pub secondary: String,
-    /// Folder for tiling.json, tiling.svg and tiling.png (created if missing).
+    /// Folder for tiling.json, tiling.svg, tiling.png and fidelity.png (created if missing).
     #[arg(long)]
     pub out: PathBuf,
     /// Tiling rule; `auto` searches all four.
