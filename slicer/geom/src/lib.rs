@@ -15,6 +15,7 @@ pub mod periodic;
 mod polygon;
 pub mod raster;
 mod region;
+mod segment;
 pub mod simplify;
 pub mod svg;
 pub mod tolerance;
@@ -23,9 +24,10 @@ pub use arc::{polyline_length, resample_polyline};
 pub use bbox::BoundingBox;
 pub use fit::similarity_fit;
 pub use glam::{DAffine2, DVec2};
-pub use periodic::{PeriodicPattern, lattice_translations};
+pub use periodic::{PeriodicPattern, count_within, lattice_translations, scale_for_count};
 pub use polygon::{Polygon, PolygonError};
 pub use region::{Join, PolygonWithHoles, Region};
+pub use segment::{point_segment_distance, segment_distance, segments_cross};
 
 /// A point in millimetres.
 pub type Point = DVec2;

@@ -186,7 +186,7 @@ impl Polygon {
 
     /// Distance from `p` to the nearest point of the ring (0 on it; the inside is not filled in).
     pub fn boundary_distance(&self, p: Point) -> f64 {
-        self.edges().map(|(a, b)| crate::simplify::distance_to_segment(p, a, b)).fold(f64::INFINITY, f64::min)
+        self.edges().map(|(a, b)| crate::point_segment_distance(p, a, b)).fold(f64::INFINITY, f64::min)
     }
 
     /// The first pair of non-adjacent edges that touch or cross, if any.

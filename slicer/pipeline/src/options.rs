@@ -85,6 +85,9 @@ pub struct PatternSection {
     /// Every connector this wide (default: the profile's `connector_width_mm`).
     #[serde(default)]
     pub connector_width_mm: Option<f64>,
+    /// Hollow islands the panel's border (or the sheet's frames) cut: `clip` (default) or `solid`.
+    #[serde(default)]
+    pub border_islands: Option<dualtile_pattern::BorderIslands>,
 }
 
 /// `[options.panel]` (the size is `target.size_mm`).
@@ -127,9 +130,6 @@ pub struct StageOptions {
     pub pattern: PatternSection,
     pub panel: PanelSection,
     pub shell: ShellSection,
-    /// Sections of stages not in this build yet (`pattern`, `panel`, …),
-    /// kept as given for the stage that will read them.
-    pub other: serde_json::Map<String, serde_json::Value>,
 }
 
 impl StageOptions {
@@ -167,12 +167,6 @@ impl StageOptions {
             pattern,
             panel,
             shell,
-            other: spec
-                .options
-                .iter()
-                .filter(|(k, _)| !["tiling", "slice", "sla", "pattern", "panel", "shell"].contains(&k.as_str()))
-                .map(|(k, v)| (k.clone(), v.clone()))
-                .collect(),
         };
         if let Some(rule) = tiling.rule {
             options.tiling.rules = match rule {

@@ -18,8 +18,18 @@ pub const MAX_COPIES: u32 = 100;
 /// Longest job name we accept; names are shown in lists and logs.
 pub const MAX_NAME_CHARS: usize = 120;
 
-/// Pipeline stages a design job may carry options for.
-pub const STAGES: [&str; 9] = ["tiling", "pattern", "panel", "shell", "fem", "slice", "gcode", "sla", "laser"];
+/// The `[options.<stage>]` sections a design job may carry: exactly the
+/// stages that read options. A section no stage reads is refused, never
+/// accepted and ignored.
+pub const STAGES: [&str; 6] = ["tiling", "pattern", "panel", "shell", "slice", "sla"];
+
+/// Sections people reach for that no stage reads, with where the setting
+/// really lives.
+const NOT_STAGES: [(&str, &str); 3] = [
+    ("fem", "the strength check is configured in the top-level [fem] table, not [options.fem]"),
+    ("gcode", "G-code settings come from the printer and material profiles; there are no per-job G-code options"),
+    ("laser", "the laser sheet takes its size from target.size_mm and its cuts from the cutter and material profiles"),
+];
 
 /// One problem with one field (`field` is a dotted path such as
 /// `target.primitive.size_mm`, or empty for the document as a whole).
@@ -129,6 +139,10 @@ pub struct Target {
     /// For `panel` and `laser`: the finished size, width × height in mm.
     #[serde(default)]
     pub size_mm: Option<[f64; 2]>,
+    /// For `panel` and `laser`: scale the pattern so that about this many solid tiles fall inside the outline
+    /// (default 16 when `[options.pattern] scale` is not given either).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tiles: Option<u32>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -369,6 +383,12 @@ impl DesignSpec {
         check_slug("profile", &self.profile, errors);
         check_slug("material", &self.material, errors);
         let t = &self.target;
+        if t.tiles.is_some() && matches!(t.kind, TargetKind::Shell | TargetKind::Tiling) {
+            errors.push(FieldError::new(
+                "target.tiles",
+                "belongs to a `panel` or `laser` target (a shell's count is `options.shell.tiles`)",
+            ));
+        }
         match t.kind {
             TargetKind::Shell => match (&t.model, &t.primitive) {
                 (None, None) => errors.push(FieldError::new("target", "a `shell` target needs `model` or `primitive`")),
@@ -405,6 +425,19 @@ impl DesignSpec {
                 if t.model.is_some() || t.primitive.is_some() {
                     errors.push(FieldError::new("target", "`model` and `primitive` belong to a `shell` target"));
                 }
+                if let Some(n) = t.tiles {
+                    let max = dualtile_pattern::MAX_TILES;
+                    if !(1..=max).contains(&(n as usize)) {
+                        errors.push(FieldError::new("target.tiles", format!("must be 1 to {max}, got {n}")));
+                    }
+                    let scale = self.options.get("pattern").and_then(|p| p.get("scale"));
+                    if scale.is_some() {
+                        errors.push(FieldError::new(
+                            "target.tiles",
+                            "give either `target.tiles` or `options.pattern.scale`, not both",
+                        ));
+                    }
+                }
                 if let Some(size) = t.size_mm {
                     for (axis, v) in ["width", "height"].iter().zip(size) {
                         if !(v.is_finite() && v > 0.0) {
@@ -424,7 +457,10 @@ impl DesignSpec {
             errors.push(FieldError::new("print", "a laser job produces cut files to download; it cannot be printed"));
         }
         for (stage, value) in &self.options {
-            if !STAGES.contains(&stage.as_str()) {
+            if let Some((_, why)) = NOT_STAGES.iter().find(|(name, _)| *name == stage) {
+                errors
+                    .push(FieldError::new(format!("options.{stage}"), format!("no stage reads these options: {why}")));
+            } else if !STAGES.contains(&stage.as_str()) {
                 errors.push(FieldError::new(
                     format!("options.{stage}"),
                     format!("unknown stage; expected one of {}", STAGES.join(", ")),
@@ -629,6 +665,29 @@ rule = "rotation"
         assert_eq!(spec.copies(), 1);
         let json = serde_json::to_string(&spec).unwrap();
         assert_eq!(JobSpec::parse(&json).unwrap(), spec);
+    }
+
+    #[test]
+    fn tile_counts_are_checked_and_exclude_a_scale() {
+        let with = |extra: &str| CAMEL_DOG.replace("[target]\n", &format!("[target]\n{extra}\n"));
+        let fields = |text: &str| -> Vec<(String, String)> {
+            JobSpec::parse(text).map_or_else(|e| e.0.into_iter().map(|f| (f.field, f.message)).collect(), |_| vec![])
+        };
+        assert_eq!(fields(&with("tiles = 24")), vec![]);
+        for bad in ["tiles = -3", "tiles = 0", "tiles = 20001", "tiles = \"many\""] {
+            let errors = fields(&with(bad));
+            assert_eq!(errors.len(), 1, "{bad}: {errors:?}");
+            assert_eq!(errors[0].0, "target.tiles", "{bad}: {errors:?}");
+        }
+        let both = fields(&format!("{}\n[options.pattern]\nscale = 0.5\n", with("tiles = 24")));
+        assert_eq!(both.len(), 1, "{both:?}");
+        assert!(both[0].0 == "target.tiles" && both[0].1.contains("options.pattern.scale"), "{both:?}");
+        let shell =
+            fields(&CAMEL_DOG.replace("kind = \"panel\"", "kind = \"shell\"\nprimitive = \"sphere:100\"\ntiles = 5"));
+        assert!(shell.iter().any(|(f, _)| f == "target.tiles"), "{shell:?}");
+        let border = fields(&format!("{CAMEL_DOG}\n[options.pattern]\nborder_islands = \"sometimes\"\n"));
+        assert_eq!(border.len(), 1, "{border:?}");
+        assert_eq!(border[0].0, "options.pattern.border_islands");
     }
 
     #[test]

@@ -18,8 +18,8 @@
 //! outlines are Okabe–Ito vermilion.
 use std::collections::VecDeque;
 
+use dualtile_geom::point_segment_distance as segment_distance;
 use dualtile_geom::raster::Rgba;
-use dualtile_geom::simplify::distance_to_segment as segment_distance;
 use dualtile_geom::{BoundingBox, Point, Polygon};
 
 use crate::rules::TileKind;
