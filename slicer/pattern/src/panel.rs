@@ -28,13 +28,10 @@
 //! that keeps only the larger one. An island with no piece left is dropped.
 use std::path::Path;
 
-use dualtile_geom::raster::{Raster, RasterError};
-use dualtile_geom::svg::{Style, SvgDocument};
 use dualtile_geom::tolerance::AREA_EPS_MM2;
 use dualtile_geom::{BoundingBox, DAffine2, Join, Point, Polygon, Region};
 use dualtile_mesh::Mesh;
 use dualtile_profiles::Printer;
-use dualtile_tiling::output::{HOLLOW_RGBA, SOLID_RGBA};
 use dualtile_tiling::{TileKind, Tiling};
 use serde::Serialize;
 
@@ -42,7 +39,6 @@ use crate::Pattern;
 use crate::connectors::disc;
 use crate::extrude::{ExtrudeError, extrude};
 use crate::gap::boundary_distance_below;
-use crate::preview::hex;
 use crate::tolerance::GAP_TOLERANCE_MM;
 
 /// How far an elliptic outline's chords may stray from the true curve.
@@ -171,6 +167,8 @@ pub struct Panel {
     /// The pattern's connector sites that fell inside the solid, in panel
     /// coordinates (the FEM stage's connectors, see [`Panel::mid_surface`]).
     pub connectors: Vec<Point>,
+    /// The pattern's solid tiles that overlap the outline, in panel coordinates (for the previews).
+    pub solid_tiles: Vec<Polygon>,
 }
 
 /// What panel.json says about a panel.
@@ -328,8 +326,10 @@ pub fn panel(pattern: &Pattern, options: &PanelOptions) -> Result<Panel, PanelEr
         .map(|c| c.position + shift)
         .filter(|&p| solid.contains(p))
         .collect();
+    let solid_tiles = pattern.solid_tiles_within(window).iter().map(|t| t.translated(shift)).collect();
     Ok(Panel {
         connectors,
+        solid_tiles,
         size_mm: size,
         outline,
         solid,
@@ -432,9 +432,6 @@ fn clip_island(island: &Region, inner: &Region, width: f64, min_feature: f64) ->
     kept
 }
 
-/// Largest preview side in pixels.
-const PREVIEW_PX: f64 = 1000.0;
-
 impl Panel {
     pub fn size(&self) -> Point {
         self.size_mm
@@ -454,33 +451,6 @@ impl Panel {
             volume_mm3: self.mesh.volume(),
             triangles: self.mesh.triangles.len(),
         }
-    }
-
-    fn view(&self) -> BoundingBox {
-        let b = self.outline.bbox();
-        b.expanded(0.02 * b.size().max_element())
-    }
-
-    /// Top view: the solid in teal, the holes in the tiling's sand.
-    pub fn svg(&self) -> String {
-        let view = self.view();
-        let mut doc = SvgDocument::new(view);
-        for hole in &self.holes {
-            doc.polygon(hole, &Style::filled(&hex(HOLLOW_RGBA)));
-        }
-        doc.region(&self.solid, &Style::filled(&hex(SOLID_RGBA)));
-        doc.finish()
-    }
-
-    pub fn png(&self) -> Result<Vec<u8>, RasterError> {
-        let view = self.view();
-        let px_per_mm = (PREVIEW_PX / view.size().max_element()).min(10.0);
-        let mut raster = Raster::new(view, px_per_mm, [255, 255, 255, 255])?;
-        for hole in &self.holes {
-            raster.fill_polygon(hole, HOLLOW_RGBA);
-        }
-        raster.fill_region(&self.solid, SOLID_RGBA);
-        raster.encode_png()
     }
 
     /// Writes panel.stl, panel.3mf, panel.svg, panel.png and panel.json into `dir` (created if needed).

@@ -6,6 +6,7 @@ mod common;
 use std::path::Path;
 
 use common::check_tiling;
+use dualtile_tiling::output::{HOLLOW_TONES, SOLID_TONES};
 use dualtile_tiling::search::{TARGET_PHI_HOLLOW, TARGET_PHI_SOLID, target_score};
 use dualtile_tiling::{Lambda, SearchOptions, Shape, ShapeOptions, Tiling, library, load_shape, tile};
 
@@ -57,7 +58,22 @@ fn files_read_back(tiling: &Tiling) {
     let svg = std::fs::read_to_string(dir.path().join("tiling.svg")).unwrap();
     assert!(svg.starts_with("<?xml") && svg.matches("<path").count() > 8);
     let png = tiny_skia::Pixmap::decode_png(&std::fs::read(dir.path().join("tiling.png")).unwrap()).unwrap();
-    assert!(png.width() > 100 && png.height() > 100);
+    // Both kinds are there in quantity, each in both its tones: a patch, not a single tile.
+    let (mut solid, mut hollow) = (0usize, 0usize);
+    let mut tones = [[0usize; 2]; 2];
+    for p in png.pixels() {
+        let c = p.demultiply();
+        let rgba = [c.red(), c.green(), c.blue(), 0xff];
+        for tone in 0..2 {
+            tones[0][tone] += usize::from(rgba == SOLID_TONES[tone]);
+            tones[1][tone] += usize::from(rgba == HOLLOW_TONES[tone]);
+        }
+        solid += usize::from(SOLID_TONES.contains(&rgba));
+        hollow += usize::from(HOLLOW_TONES.contains(&rgba));
+    }
+    assert!(tones.iter().flatten().all(|&n| n > 0), "a tone is missing: {tones:?}");
+    let total = png.pixels().len();
+    assert!(solid > total / 10 && hollow > total / 10, "solid {solid} hollow {hollow} of {total}");
 }
 
 #[test]
