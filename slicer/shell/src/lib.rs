@@ -153,6 +153,8 @@ pub struct Shell {
     /// For each of `connectors`, its point in the map's plane (where [`widen::LocalWidening`] widens it).
     pub connector_uv: Vec<Point>,
     pub report: ShellReport,
+    /// The tiles in their tones over the map, for shell.png ([`render::render_textured`]).
+    pub texture: Option<std::sync::Arc<render::Texture>>,
 }
 
 /// Lays `tiling` over `surface`, cuts the fabricable pattern's hollow islands (every connector
@@ -224,7 +226,8 @@ fn recut_shell(
     let (sites, vertex) = replicate(&pattern::connector_sites(&pattern), pattern.lattice, surface);
     let mut options = options.clone();
     options.cut.bridge_mm = pattern.connectors.iter().map(|c| c.width_mm).fold(0.0, f64::max);
-    let mut shell = shell_from_holes(surface, &pattern.hollows, &sites, Some(placement), &options, edit)?;
+    let solids = PeriodicPattern { lattice: pattern.lattice, islands: pattern.solid_tiles.clone() };
+    let mut shell = shell_from_holes(surface, &pattern.hollows, &solids, &sites, Some(placement), &options, edit)?;
     shell.connector_vertex = shell.connector_vertex.iter().map(|&k| vertex[k]).collect();
     Ok(shell)
 }
@@ -240,12 +243,14 @@ pub fn shell_from_pattern(
     placement: Option<Placement>,
     options: &ShellOptions,
 ) -> Result<Shell, ShellError> {
-    shell_from_holes(surface, pattern, connector_sites, placement, options, &Some)
+    let no_tiles = PeriodicPattern { lattice: pattern.lattice, islands: Vec::new() };
+    shell_from_holes(surface, pattern, &no_tiles, connector_sites, placement, options, &Some)
 }
 
 fn shell_from_holes(
     surface: &MappedSurface,
     pattern: &PeriodicPattern,
+    solid_tiles: &PeriodicPattern,
     connector_sites: &[Point],
     placement: Option<Placement>,
     options: &ShellOptions,
@@ -273,7 +278,17 @@ fn shell_from_holes(
     let spacing = (pattern.cell_area() / pattern.islands.len().max(1) as f64).sqrt();
     let coverage = coverage::coverage(surface, &cut.holes_uv, spacing);
     let report = ShellReport::new(surface, &cut, &thick, &body, min_wall, placement, options).with_coverage(coverage);
-    let connector_uv = connector_vertex.iter().map(|&k| connector_sites[k]).collect();
+    let connector_uv: Vec<Point> = connector_vertex.iter().map(|&k| connector_sites[k]).collect();
+    let widest = options.connector_width_mm.max(options.cut.bridge_mm);
+    let texture = render::Texture::new(
+        surface,
+        solid_tiles,
+        &cut.holes_uv,
+        connector_sites,
+        &connector_uv,
+        widest,
+        connector_reach_mm(options),
+    );
     Ok(Shell {
         mesh: thick.mesh,
         mid: cut.mesh,
@@ -282,6 +297,7 @@ fn shell_from_holes(
         connector_vertex,
         connector_uv,
         report,
+        texture: Some(std::sync::Arc::new(texture)),
     })
 }
 
@@ -297,7 +313,7 @@ fn connector_reach_mm(options: &ShellOptions) -> f64 {
     CONNECTOR_REACH_WIDTHS * options.connector_width_mm.max(options.cut.bridge_mm)
 }
 
-fn uv_bounds(surface: &MappedSurface) -> BoundingBox {
+pub(crate) fn uv_bounds(surface: &MappedSurface) -> BoundingBox {
     BoundingBox::from_points(&surface.uv.iter().map(|p| Point::from_array(*p)).collect::<Vec<_>>())
 }
 

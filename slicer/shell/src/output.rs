@@ -161,7 +161,15 @@ impl Shell {
             ("shell.stl", self.mesh.to_binary_stl()),
             ("shell.3mf", self.mesh.to_3mf()),
             ("shell.json", self.report_json().into_bytes()),
-            ("shell.png", crate::render::render_png(&self.mesh, render_px, Some(self.mid.vertices.len()))?),
+            (
+                "shell.png",
+                crate::render::render_textured(
+                    &self.mesh,
+                    render_px,
+                    Some(self.mid.vertices.len()),
+                    self.texture.as_deref(),
+                )?,
+            ),
             ("midsurface.json", self.midsurface().to_json().into_bytes()),
         ];
         let mut paths = Vec::new();

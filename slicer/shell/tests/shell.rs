@@ -283,3 +283,68 @@ fn connector_sites_are_only_those_on_the_edge_of_a_hole_cut() {
     // Each tiling vertex still has copies by the holes.
     assert!((0..n).all(|v| shell.connector_vertex.contains(&v)), "{:?}", shell.connector_vertex);
 }
+
+/// Pixels of `png` whose colour is `tone` under some shade (the render scales a colour by 0.35–1).
+fn shaded_pixels(png: &[u8], tone: [u8; 4]) -> usize {
+    let pixmap = tiny_skia::Pixmap::decode_png(png).unwrap();
+    let t = [f64::from(tone[0]), f64::from(tone[1]), f64::from(tone[2])];
+    pixmap
+        .pixels()
+        .iter()
+        .filter(|p| {
+            let c = [f64::from(p.red()), f64::from(p.green()), f64::from(p.blue())];
+            let k = c.iter().zip(t).map(|(a, b)| a * b).sum::<f64>() / t.iter().map(|b| b * b).sum::<f64>();
+            (0.3..=1.01).contains(&k) && c.iter().zip(t).all(|(a, b)| (a - k * b).abs() < 4.0)
+        })
+        .count()
+}
+
+#[test]
+fn the_shell_render_draws_neighbouring_tiles_of_one_kind_in_different_tones() {
+    use dualtile_tiling::TileKind;
+    use dualtile_tiling::tones::{contact_reach, tone_rgba, touching_pairs};
+    let surface = Primitive::parse("cylinder:80x60").unwrap().surface(4.0);
+    let shell = make_shell(&surface, &tiling(), &coarse(30)).unwrap();
+    let texture = shell.texture.as_deref().expect("a tiling's shell has its tiles' tones");
+    assert_eq!(texture.holes.len(), shell.report.tiles_cut);
+    assert!(texture.solid_tiles.len() >= 20, "{} solid tiles", texture.solid_tiles.len());
+    // Solid tiles that touch, across the wrap too, have different tones: checked here on the tiles and tones the
+    // render paints, with the copies one period round counted as the tile they copy.
+    let period = surface.u_period.unwrap();
+    let n = texture.solid_tiles.len();
+    let copies: Vec<dualtile_geom::Polygon> = [0.0, -period, period]
+        .iter()
+        .flat_map(|&d| texture.solid_tiles.iter().map(move |(t, _)| t.translated(dualtile_geom::Point::new(d, 0.0))))
+        .collect();
+    let pairs: Vec<(usize, usize)> = touching_pairs(&copies, contact_reach(&copies))
+        .into_iter()
+        .map(|(a, b)| (a % n, b % n))
+        .filter(|(a, b)| a != b)
+        .collect();
+    assert!(pairs.len() >= n, "{} touching pairs among {n} solid tiles", pairs.len());
+    let clashes = pairs.iter().filter(|&&(a, b)| texture.solid_tiles[a].1 == texture.solid_tiles[b].1).count();
+    assert_eq!(clashes, 0, "touching solid tiles in one tone ({} conflicts reported)", texture.conflicts);
+    assert_eq!(texture.conflicts, 0);
+    // Both tones of each kind show in the picture, in comparable shares, and so do the vertex marks. On the
+    // open cylinder a hole often shows the background; on a sphere every hole has a wall behind it in its tone.
+    let png = dualtile_shell::render::render_textured(&shell.mesh, 200, Some(shell.mid.vertices.len()), Some(texture))
+        .unwrap();
+    let total = 3 * 200 * 200;
+    let [a, b] = [0, 1].map(|tone| shaded_pixels(&png, tone_rgba(TileKind::Solid, tone)));
+    assert!(a * 100 >= total && b * 100 >= total && a <= 4 * b && b <= 4 * a, "solid: {a} and {b} px of {total}");
+    let marks = shaded_pixels(&png, dualtile_tiling::tones::VERTEX_RGBA);
+    assert!(marks >= 50, "{marks} px of tiling vertex marks");
+    let sphere = make_shell(&Primitive::parse("sphere:60").unwrap().surface(4.0), &tiling(), &coarse(25)).unwrap();
+    let texture = sphere.texture.as_deref().unwrap();
+    let png =
+        dualtile_shell::render::render_textured(&sphere.mesh, 200, Some(sphere.mid.vertices.len()), Some(texture))
+            .unwrap();
+    for kind in [TileKind::Solid, TileKind::Hollow] {
+        let [a, b] = [0, 1].map(|tone| shaded_pixels(&png, tone_rgba(kind, tone)));
+        assert!(a * 100 >= total && b * 100 >= total, "sphere, {kind:?}: {a} and {b} px of {total}");
+        assert!(a <= 4 * b && b <= 4 * a, "sphere, {kind:?}: {a} and {b} px ({} conflicts)", texture.conflicts);
+    }
+    // The untextured render has no second sand.
+    let plain = dualtile_shell::render::render_png(&shell.mesh, 200, Some(shell.mid.vertices.len())).unwrap();
+    assert_eq!(shaded_pixels(&plain, tone_rgba(TileKind::Hollow, 1)), 0);
+}
