@@ -552,6 +552,10 @@ fn tile_schemes(
     // Stable: ties keep the unmirrored, lower-index scheme first.
     options.cancel.check().map_err(|_| SearchError::Cancelled)?;
     done.sort_by(|a, b| a.coupled.energy.total_cmp(&b.coupled.energy));
+    if options.trades() {
+        // What the trade can reach, not E at λ, picks the schemes it gets (stable: ties keep E's order).
+        done.sort_by(|a, b| predicted_score(&a.coupled).total_cmp(&predicted_score(&b.coupled)));
+    }
     if !options.extra_candidates.is_empty() {
         // The best `polish` of every candidate set first (stable: each set keeps its order by E).
         let mut taken = vec![0usize; options.extra_candidates.len() + 1];
@@ -608,13 +612,27 @@ fn tile_schemes(
     Ok(done)
 }
 
+/// Where a scheme's trade is expected to end: moving a mm² of arc between
+/// the tiles changes the symmetric difference of one by what it changes the
+/// other's, so D = φ1·A1 + φ2·A2 (A = tile area) stays about constant along
+/// the trade and the balance point φ1 / 0.15 = φ2 / 0.30 = s lies at
+/// s = D / (0.15·A1 + 0.30·A2).
+pub fn predicted_score(c: &Coupled) -> f64 {
+    let (a1, a2) = (c.t1.area().abs(), c.t2.area().abs());
+    (c.solid.phi * a1 + c.hollow.phi * a2) / (TARGET_PHI_SOLID * a1 + TARGET_PHI_HOLLOW * a2).max(f64::MIN_POSITIVE)
+}
+
 /// Both tiles' φ after the pattern search on φ itself ([`polish`] and
 /// [`phi_alignment`]), S1's alignment started from ICP on S1 as given (the
 /// solid stays in S1's frame); E is taken again at the pair's λ.
 fn polish_alignments(c: &mut Coupled, s1: &Polygon, options: &SearchOptions) {
     let start = best_alignment(&c.t1, s1, options.flow.icp_steps).1;
-    let (solid, _) = phi_alignment(&c.t1, &start, &options.morph.phi_steps);
-    c.solid.phi = c.solid.phi.min(solid);
+    let (solid, aligned) = phi_alignment(&c.t1, &start, &options.morph.phi_steps);
+    // fidelity.png draws S1 where its φ was measured: the alignment goes with the φ it gave.
+    if solid < c.solid.phi {
+        c.solid.phi = solid;
+        c.s1_aligned = aligned;
+    }
     polish(c, &options.morph);
 }
 
