@@ -232,7 +232,11 @@ impl Store {
         )?;
         let id = tx.last_insert_rowid();
         tx.execute("UPDATE jobs SET position = id WHERE id = ?1", [id])?;
-        tx.execute("INSERT INTO job_history (job, state, at_ms) VALUES (?1, 'queued', ?2)", params![id, now])?;
+        let first = if new.held { JobState::Held } else { JobState::Queued };
+        tx.execute(
+            "INSERT INTO job_history (job, state, at_ms) VALUES (?1, ?2, ?3)",
+            params![id, first.as_str(), now],
+        )?;
         let dir = self.artifacts.job_dir(id);
         // A folder with this id can only be left over from an insert whose
         // transaction never committed: it belongs to no job.
@@ -535,6 +539,11 @@ mod tests {
         assert_eq!(store.list(&queued).unwrap().iter().map(|j| j.id).collect::<Vec<_>>(), [old]);
         assert!(store.transition(held.id, JobState::Printing, Change::default()).is_err());
         assert_eq!(store.transition(held.id, JobState::Queued, Change::default()).unwrap().state, JobState::Queued);
+        // Its history starts where it started: held, then queued.
+        let states: Vec<JobState> = store.history(held.id).unwrap().iter().map(|h| h.state).collect();
+        assert_eq!(states, [JobState::Held, JobState::Queued]);
+        let states: Vec<JobState> = store.history(old).unwrap().iter().map(|h| h.state).collect();
+        assert_eq!(states, [JobState::Queued]);
     }
 
     #[test]

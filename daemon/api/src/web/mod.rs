@@ -338,6 +338,7 @@ async fn job_action(
     let result = match action.as_str() {
         "cancel" => crate::routes::cancel(State(app.clone()), caller, Path(id)).await.map(|_| ()),
         "retry" => crate::routes::retry(State(app.clone()), caller, Path(id)).await.map(|_| ()),
+        "start" => crate::routes::start(State(app.clone()), caller, Path(id)).await.map(|_| ()),
         "up" | "down" | "front" => move_job(&app, &caller, id, &action).await,
         other => Err(crate::error::ApiError::not_found(format!("unknown job action `{other}`"))),
     };

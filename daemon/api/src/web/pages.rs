@@ -135,6 +135,9 @@ fn row(viewer: &Viewer, job: &Job, thumb: bool, out: &mut String) {
         }
         td.actions {
             @if mine {
+                @if job.state == JobState::Held {
+                    button.start type="submit" formaction={"/jobs/" (job.id) "/start"} data-action="start" title="an upload waiting for a person: put it in the queue" { "Start" }
+                }
                 @if live(job.state) {
                     button.cancel type="submit" formaction={"/jobs/" (job.id) "/cancel"} data-action="cancel" { "Cancel" }
                 }
@@ -253,6 +256,10 @@ fn job_actions(viewer: &Viewer, job: &Job) -> Markup {
         form.actions method="post" action={"/jobs/" (job.id) "/cancel"} {
             input type="hidden" name=(CSRF_FIELD) value=(viewer.csrf);
             input type="hidden" name="back" value="job";
+            @if job.state == JobState::Held {
+                button.start type="submit" #start formaction={"/jobs/" (job.id) "/start"} { "Start" }
+                span.muted { " held: uploaded without “print”, it waits for a person to start it" }
+            }
             @if live(job.state) { button.cancel type="submit" #cancel { "Cancel" } }
             @if matches!(job.state, JobState::Failed | JobState::Cancelled | JobState::Interrupted) {
                 button type="submit" #retry formaction={"/jobs/" (job.id) "/retry"} { "Retry" }
