@@ -31,10 +31,12 @@ async fn main() {
             let text =
                 format!(r#"{{"kind": "print", "name": "part number {i} for the shelf", "gcode": "p{i}.gcode"}}"#);
             let spec = JobSpec::parse(&text).unwrap();
-            let job = store.insert(&NewJob { spec, owner: owners[i % 4].into(), files: None, held: false }).unwrap();
-            // A mix of states, as a busy queue has.
+            // A mix of states, as a busy queue has (held: slicer uploads waiting for a Start).
+            let held = i % 10 == 5;
+            let job = store.insert(&NewJob { spec, owner: owners[i % 4].into(), files: None, held }).unwrap();
             let path: &[JobState] = match i % 5 {
                 0 => &[],
+                _ if held => &[],
                 1 => &[JobState::Ready],
                 2 => &[JobState::Ready, JobState::Printing, JobState::Done],
                 3 => &[JobState::Failed],
