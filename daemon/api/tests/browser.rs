@@ -120,8 +120,18 @@ impl Browser {
         }
     }
 
+    /// Click `selector`; a live update may replace the element between
+    /// finding and clicking it, so a stale element is looked up again.
     async fn click(&self, selector: &str) {
-        self.css(selector).await.click().await.unwrap_or_else(|e| panic!("clicking `{selector}`: {e}"));
+        for attempt in 1.. {
+            match self.css(selector).await.click().await {
+                Ok(()) => return,
+                Err(e) if attempt < 5 && e.to_string().contains("stale element") => {
+                    tokio::time::sleep(Duration::from_millis(100)).await;
+                }
+                Err(e) => panic!("clicking `{selector}`: {e}"),
+            }
+        }
     }
 
     async fn type_into(&self, selector: &str, text: &str) {
@@ -257,10 +267,20 @@ async fn scenario(pipeline: Arc<dyn Pipeline>, prefix: &'static str, job_timeout
     // The target, the machine and the preview in one picture.
     b.js("document.querySelectorAll('fieldset')[1].scrollIntoView(); return true;").await;
     b.shot("new").await;
+    // The admin pauses the queue so that the job page opens on a queued
+    // job: every later state must then arrive over the event stream.
+    assert_eq!(daemon.post("/api/queue/pause", Some(&root)).await.0, 200);
     b.click("#submit-button").await;
     b.until("the job page", Duration::from_secs(10), "return location.pathname.startsWith('/jobs/');").await;
     let id: i64 = b.path().await.trim_start_matches("/jobs/").parse().unwrap();
     b.js("window.__notReloaded = true; return true;").await;
+    b.until(
+        "the queued job page listens to the events",
+        Duration::from_secs(10),
+        "return document.documentElement.dataset.live === 'open' && document.getElementById('job-state').textContent === 'queued';",
+    )
+    .await;
+    assert_eq!(daemon.post("/api/queue/resume", Some(&root)).await.0, 200);
 
     // The job goes through its states on the page, live.
     let started = Instant::now();
@@ -282,8 +302,9 @@ async fn scenario(pipeline: Arc<dyn Pipeline>, prefix: &'static str, job_timeout
         .filter_map(|s| s.strip_prefix(&format!("{id}:")))
         .map(str::to_owned)
         .collect();
-    let tail: Vec<&str> = live.iter().map(String::as_str).skip_while(|s| *s != "ready").collect();
-    assert_eq!(tail, ["ready", "printing", "done"], "states seen live: {live:?}");
+    let mut seen: Vec<&str> = live.iter().map(String::as_str).collect();
+    seen.dedup();
+    assert_eq!(seen, ["computing", "ready", "printing", "done"], "states seen live after `queued`: {live:?}");
     b.until(
         "the tiling picture on the job page",
         Duration::from_secs(10),
@@ -293,6 +314,9 @@ async fn scenario(pipeline: Arc<dyn Pipeline>, prefix: &'static str, job_timeout
     b.shot("job").await;
 
     // A second job of Ann's, cancelled from the queue; one of Bob's she cannot touch.
+    // With the queue paused both wait, queued, whatever the simulated
+    // printer's speed: Ann cancels hers from the queue page.
+    assert_eq!(daemon.post("/api/queue/pause", Some(&root)).await.0, 200);
     let slow = "M104 S200\nG4 S8\nM104 S0\n";
     let (status, second) = daemon.submit_print("ann-second", slow, "", Some(&ann)).await;
     assert_eq!(status, 201, "{second}");
@@ -302,14 +326,19 @@ async fn scenario(pipeline: Arc<dyn Pipeline>, prefix: &'static str, job_timeout
     let bobs = bobs["id"].as_i64().unwrap();
     b.goto(&format!("{base}/")).await;
     b.until(
-        "the second job prints",
+        "the second job waits",
         Duration::from_secs(20),
-        &format!("const r = document.getElementById('job-{second}'); return !!r && r.dataset.state === 'printing';"),
+        &format!("const r = document.getElementById('job-{second}'); return !!r && r.dataset.state === 'queued';"),
     )
     .await;
-    let bob_buttons = b.client.find_all(Locator::Css(&format!("#job-{bobs} button"))).await.unwrap();
-    assert!(bob_buttons.is_empty(), "Ann has buttons on Bob's job");
-    let row = b.css(&format!("#job-{bobs}")).await.text().await.unwrap();
+    // Read in one script: live updates replace rows between WebDriver calls.
+    let bob_row = b
+        .js(&format!(
+            "const r = document.getElementById('job-{bobs}'); return [r.querySelectorAll('button').length, r.innerText];"
+        ))
+        .await;
+    assert_eq!(bob_row[0], json!(0), "Ann has buttons on Bob's job");
+    let row = bob_row[1].as_str().unwrap();
     assert!(row.contains("bob") && !row.contains("bob-part"), "{row}");
     let response = reqwest::Client::new()
         .post(daemon.url(&format!("/api/jobs/{bobs}/cancel")))
@@ -326,6 +355,7 @@ async fn scenario(pipeline: Arc<dyn Pipeline>, prefix: &'static str, job_timeout
     )
     .await;
     b.shot("queue").await;
+    assert_eq!(daemon.post("/api/queue/resume", Some(&root)).await.0, 200);
     b.goto(&format!("{base}/printers")).await;
     b.css("#printers").await;
     b.shot("printers").await;
