@@ -112,7 +112,7 @@ pub async fn submit(State(app): State<Arc<App>>, caller: Caller, request: Reques
         let Json(value) = Json::<serde_json::Value>::from_request(request, &app)
             .await
             .map_err(|e| ApiError::bad("", format!("not a JSON job spec: {}", e.body_text())))?;
-        (JobSpec::from_value(value)?, None)
+        (dualtile_pipeline::spec::from_value(value)?, None)
     } else if content_type.starts_with("multipart/form-data") {
         let mut multipart = Multipart::from_request(request, &app)
             .await
@@ -121,7 +121,7 @@ pub async fn submit(State(app): State<Arc<App>>, caller: Caller, request: Reques
         let mut spec = None;
         while let Some(field) = next_field(&mut multipart).await? {
             match field.name().unwrap_or("") {
-                "spec" => spec = Some(JobSpec::parse(&text_field(field, "spec").await?)?),
+                "spec" => spec = Some(dualtile_pipeline::spec::parse(&text_field(field, "spec").await?)?),
                 "file" | "files" => {
                     staged.receive(field, "file").await?;
                 }

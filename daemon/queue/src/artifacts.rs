@@ -5,7 +5,7 @@ use std::fs;
 use std::io::{self, Write as _};
 use std::path::{Path, PathBuf};
 
-pub use dualtile_pipeline::spec::MAX_FILE_NAME;
+pub use dualtile_spec::MAX_FILE_NAME;
 
 #[derive(Debug, thiserror::Error)]
 pub enum ArtifactError {
@@ -20,7 +20,7 @@ pub enum ArtifactError {
 /// A file name from outside (an upload, a spec): one plain path component,
 /// no separators, no `..`, no leading dot, no control characters.
 pub fn check_file_name(name: &str) -> Result<(), ArtifactError> {
-    match dualtile_pipeline::spec::file_name_problem(name) {
+    match dualtile_spec::file_name_problem(name) {
         Some(why) => Err(ArtifactError::BadName(name.to_owned(), why)),
         None => Ok(()),
     }

@@ -11,9 +11,10 @@ pub mod store;
 pub mod users;
 
 pub use artifacts::{ArtifactError, Artifacts, check_file_name};
-/// Job specs live with the pipeline that consumes them.
-pub use dualtile_pipeline::spec;
-pub use dualtile_pipeline::spec::{DesignSpec, FieldError, JobSpec, PrintSpec, SpecErrors, Target, TargetKind};
+/// Job specs: their types, farm fields and upload file names. What only the
+/// stages can judge is checked by `dualtile_pipeline::spec`, not here.
+pub use dualtile_spec as spec;
+pub use dualtile_spec::{DesignSpec, FieldError, JobSpec, PrintSpec, SpecErrors, Target, TargetKind};
 pub use sessions::{HistoryEntry, NewSession, Session};
 pub use state::{JobState, TransitionError};
 pub use store::{Job, JobFilter, NewJob, Store, StoreError};

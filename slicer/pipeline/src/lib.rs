@@ -115,10 +115,23 @@ pub struct Resolved<'a> {
 }
 
 /// Check a spec completely, as at submission: fields and stage options,
-/// and the profile and material against `profiles`.
+/// and the profile and material against `profiles` (for a `[fem]` check, a
+/// material the FEM stage can read as elastic).
 pub fn validate(spec: &DesignSpec, profiles: &ProfileSet) -> Result<(), SpecErrors> {
-    JobSpec::Design(spec.clone()).validate()?;
-    spec.check_profiles(profiles)
+    spec::check(&JobSpec::Design(spec.clone()))?;
+    check_profiles(spec, profiles)
+}
+
+/// [`DesignSpec::check_profiles`] and what the stages ask of the material.
+fn check_profiles(spec: &DesignSpec, profiles: &ProfileSet) -> Result<(), SpecErrors> {
+    spec.check_profiles(profiles)?;
+    if spec.fem.is_some() {
+        let material = profiles.material(&spec.material).map_err(|e| one("material", e.to_string()))?;
+        if let Err(e) = dualtile_fem::Elastic::from_material(&spec.material, &material.profile) {
+            return Err(one("material", format!("the [fem] check needs an elastic material: {e}")));
+        }
+    }
+    Ok(())
 }
 
 /// The stages `spec` will pass through.
@@ -155,7 +168,7 @@ pub fn run_mesh(
     out_dir: &Path,
     control: Control<'_>,
 ) -> Result<Report, PipelineError> {
-    spec.check_profiles(inputs.profiles).map_err(PipelineError::Spec)?;
+    check_profiles(spec, inputs.profiles).map_err(PipelineError::Spec)?;
     let printer =
         inputs.profiles.printer(&spec.profile).map_err(|e| PipelineError::Spec(one("profile", e.to_string())))?;
     let stages = match printer.profile {

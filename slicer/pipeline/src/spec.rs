@@ -1,641 +1,89 @@
-//! Job specs as data. A spec arrives as TOML or JSON text, is decoded with
-//! unknown fields refused, then checked field by field; every problem is
-//! reported with the dotted path of the field it concerns.
-//!
-//! The spec lives here, with the pipeline that consumes it, so that the
-//! checks at submission (the daemon) and at run time (`dualtile run`) are the
-//! same code: a target whose stages this build lacks, an unknown library
-//! shape or a bad stage option is refused before anything is computed.
-use std::collections::BTreeMap;
-use std::fmt;
+//! Job specs, checked completely. The spec's types, its decoding and the
+//! checks that need no stage live in `dualtile-spec` (so the job queue does
+//! not compile the geometry stack) and are re-exported here; this module
+//! adds what only the stages can judge: library shape names, a primitive's
+//! text, the stages' own options, FEM supports and loads, and the names of
+//! the files a job writes. The checks at submission (the daemon) and at run
+//! time (`dualtile run`) are this same code.
+pub use dualtile_spec::*;
 
-use dualtile_profiles::ProfileSet;
-use serde::{Deserialize, Serialize};
-
-/// Most copies one job may ask for: a typo (`copies = 1000`) should be an
-/// error, not a week of printing.
-pub const MAX_COPIES: u32 = 100;
-/// Longest job name we accept; names are shown in lists and logs.
-pub const MAX_NAME_CHARS: usize = 120;
-
-/// The `[options.<stage>]` sections a design job may carry: exactly the
-/// stages that read options. A section no stage reads is refused, never
-/// accepted and ignored.
-pub const STAGES: [&str; 6] = ["tiling", "pattern", "panel", "shell", "slice", "sla"];
-
-/// Sections people reach for that no stage reads, with where the setting
-/// really lives.
-const NOT_STAGES: [(&str, &str); 3] = [
-    ("fem", "the strength check is configured in the top-level [fem] table, not [options.fem]"),
-    ("gcode", "G-code settings come from the printer and material profiles; there are no per-job G-code options"),
-    ("laser", "the laser sheet takes its size from target.size_mm and its cuts from the cutter and material profiles"),
-];
-
-/// One problem with one field (`field` is a dotted path such as
-/// `target.primitive.size_mm`, or empty for the document as a whole).
-#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
-pub struct FieldError {
-    pub field: String,
-    pub message: String,
+/// Decode and check a spec completely (every field and stage option, but
+/// not the profiles: see [`crate::validate`]); every problem is reported at
+/// once. TOML or JSON as [`JobSpec::decode`] tells them apart.
+pub fn parse(text: &str) -> Result<JobSpec, SpecErrors> {
+    checked(JobSpec::decode(text)?)
 }
 
-impl FieldError {
-    pub fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
-        Self { field: field.into(), message: message.into() }
+/// [`parse`] of a decoded JSON value.
+pub fn from_value(value: serde_json::Value) -> Result<JobSpec, SpecErrors> {
+    checked(JobSpec::decode_value(value)?)
+}
+
+/// The spec's own checks and the stages' checks together.
+pub fn check(spec: &JobSpec) -> Result<(), SpecErrors> {
+    let mut errors = spec.validate().err().map_or_else(Vec::new, |e| e.0);
+    if let JobSpec::Design(d) = spec {
+        check_stages(d, &mut errors);
     }
+    if errors.is_empty() { Ok(()) } else { Err(SpecErrors(errors)) }
 }
 
-impl fmt::Display for FieldError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.field.is_empty() { f.write_str(&self.message) } else { write!(f, "{}: {}", self.field, self.message) }
-    }
+fn checked(spec: JobSpec) -> Result<JobSpec, SpecErrors> {
+    check(&spec)?;
+    Ok(spec)
 }
 
-/// Every problem found in one spec.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-pub struct SpecErrors(pub Vec<FieldError>);
-
-impl fmt::Display for SpecErrors {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        for (i, e) in self.0.iter().enumerate() {
-            if i > 0 {
-                f.write_str("\n")?;
+/// What the stages check of a design spec, appended to `errors`.
+pub fn check_stages(spec: &DesignSpec, errors: &mut Vec<FieldError>) {
+    let library = dualtile_tiling::library::names();
+    for (i, shape) in spec.shapes.iter().enumerate() {
+        let field = format!("shapes[{i}]");
+        if let Some(file) = shape.strip_prefix("file:") {
+            if file_name_problem(file).is_none() && crate::RESERVED_NAMES.contains(&file) {
+                errors.push(FieldError::new(field, format!("`{file}` is the name of a file the job writes")));
             }
-            write!(f, "{e}")?;
-        }
-        Ok(())
-    }
-}
-
-/// A job: compute something from shapes, or print a G-code file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "lowercase")]
-pub enum JobSpec {
-    Design(DesignSpec),
-    Print(PrintSpec),
-}
-
-/// What to make from which shapes, for which machine.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DesignSpec {
-    pub name: String,
-    /// One or two shapes: a shape-library name, or the file name of a shape
-    /// uploaded with the job (`file:camel.svg`). With one shape the tiling
-    /// stage suggests the second from the library.
-    pub shapes: Vec<String>,
-    pub target: Target,
-    /// Machine profile name (`prusa-mk3s`, `generic-co2-40w`, …).
-    pub profile: String,
-    pub material: String,
-    /// Send the result to a printer once computed.
-    #[serde(default)]
-    pub print: bool,
-    /// A printer of the farm by name; default any idle compatible printer.
-    #[serde(default)]
-    pub printer: Option<String>,
-    #[serde(default = "one")]
-    pub copies: u32,
-    #[serde(default)]
-    pub priority: i32,
-    /// Options per stage (`options.tiling`, `options.slice`, …), passed to
-    /// the stage, which validates its own section.
-    #[serde(default)]
-    pub options: BTreeMap<String, serde_json::Value>,
-    /// A strength check of the part (panel or shell), run by the FEM stage
-    /// on its mid-surface.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub fem: Option<Box<FemSpec>>,
-}
-
-/// `[fem]`: supports and loads as `dualtile fem --fix/--load` take them,
-/// in the part's own coordinates (mm; a panel lies in z = 0..thickness).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FemSpec {
-    /// Fixed regions: `z<=2`, `x<=1:xy`, …
-    pub fix: Vec<String>,
-    /// Loads: `force=FX,FY,FZ@REGION`, `pressure=P@REGION`, `gravity`.
-    pub load: Vec<String>,
-    /// Required yield / max von Mises (default 1).
-    #[serde(default)]
-    pub safety_factor: Option<f64>,
-    /// Thicken the wall where it is too weak (Liu Eq. 4) instead of only checking.
-    #[serde(default)]
-    pub optimize: bool,
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Target {
-    pub kind: TargetKind,
-    /// For `shell`: the file name of an uploaded model (STL/OBJ/3MF).
-    #[serde(default)]
-    pub model: Option<String>,
-    /// For `shell`: a primitive instead of a model, as the shell stage
-    /// names it (`sphere:100`, `cylinder:80x120`, `bowl:100x30`, `vase:80x150`).
-    #[serde(default)]
-    pub primitive: Option<PrimitiveSpec>,
-    /// For `panel` and `laser`: the finished size, width × height in mm.
-    #[serde(default)]
-    pub size_mm: Option<[f64; 2]>,
-    /// For `panel` and `laser`: scale the pattern so that about this many solid tiles fall inside the outline
-    /// (default 16 when `[options.pattern] scale` is not given either).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub tiles: Option<u32>,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum TargetKind {
-    /// A flat printed panel of the tiling.
-    Panel,
-    /// A laser-cut sheet (SVG/DXF cut files).
-    Laser,
-    /// The tiling as a shell on a 3D model or primitive.
-    Shell,
-    /// The tiling alone: tiling.json and its previews.
-    Tiling,
-}
-
-impl TargetKind {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Self::Panel => "panel",
-            Self::Laser => "laser",
-            Self::Shell => "shell",
-            Self::Tiling => "tiling",
-        }
-    }
-}
-
-impl fmt::Display for TargetKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.as_str())
-    }
-}
-
-/// A shell primitive: the shell stage's text (`sphere:100`), or the older
-/// table form `{ shape, size_mm }`, accepted so that old specs get a clear
-/// answer instead of a type error.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(untagged)]
-pub enum PrimitiveSpec {
-    Text(String),
-    Table { shape: String, size_mm: Vec<f64> },
-}
-
-impl PrimitiveSpec {
-    /// The primitive as the shell stage parses it.
-    pub fn text(&self) -> Result<String, String> {
-        match self {
-            Self::Text(t) => Ok(t.clone()),
-            Self::Table { shape, size_mm } => match (shape.as_str(), size_mm.as_slice()) {
-                ("sphere", [d, ..]) => Ok(format!("sphere:{d}")),
-                ("cylinder", [d, _, h]) => Ok(format!("cylinder:{d}x{h}")),
-                _ => Err(format!(
-                    "the shell stage lays the tiling on `sphere:D`, `cylinder:DxH`, `bowl:D[xDEPTH]` or `vase:DxH`; \
-                     `{shape}` with {size_mm:?} is not one of them"
-                )),
-            },
-        }
-    }
-}
-
-/// Print an existing G-code file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PrintSpec {
-    pub name: String,
-    /// File name of the G-code uploaded with the job.
-    pub gcode: String,
-    #[serde(default)]
-    pub printer: Option<String>,
-    #[serde(default = "one")]
-    pub copies: u32,
-    #[serde(default)]
-    pub priority: i32,
-    /// The filament the file was sliced for (`pla`); only printers with it
-    /// loaded (or that do not say) take the job. Default: any.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub material: Option<String>,
-}
-
-fn one() -> u32 {
-    1
-}
-
-/// Which text format a spec is written in.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Format {
-    Toml,
-    Json,
-}
-
-impl JobSpec {
-    /// Decode and validate a spec. TOML or JSON is told apart by the first
-    /// non-blank character (`{` means JSON).
-    pub fn parse(text: &str) -> Result<Self, SpecErrors> {
-        let format = if text.trim_start().starts_with('{') { Format::Json } else { Format::Toml };
-        Self::parse_as(text, format)
-    }
-
-    pub fn parse_as(text: &str, format: Format) -> Result<Self, SpecErrors> {
-        let value: serde_json::Value = match format {
-            Format::Json => serde_json::from_str(text)
-                .map_err(|e| SpecErrors(vec![FieldError::new("", format!("not valid JSON: {e}"))]))?,
-            Format::Toml => {
-                let table: toml::Table =
-                    toml::from_str(text).map_err(|e| SpecErrors(vec![FieldError::new("", toml_message(&e))]))?;
-                serde_json::to_value(table)
-                    .map_err(|e| SpecErrors(vec![FieldError::new("", format!("cannot read TOML: {e}"))]))?
-            }
-        };
-        Self::from_value(value)
-    }
-
-    pub fn from_value(mut value: serde_json::Value) -> Result<Self, SpecErrors> {
-        let one = |field: &str, message: String| SpecErrors(vec![FieldError::new(field, message)]);
-        let Some(object) = value.as_object_mut() else {
-            return Err(one("", "a job spec must be a table (an object)".into()));
-        };
-        // Decoded per kind, not through the tagged enum: serde buffers a
-        // tagged enum's content and would lose the path of a bad field.
-        let kind = object.remove("kind");
-        let spec = match kind.as_ref().and_then(serde_json::Value::as_str) {
-            Some("design") => Self::Design(decode(value)?),
-            Some("print") => Self::Print(decode(value)?),
-            Some(other) => {
-                return Err(one("kind", format!("unknown job kind `{other}`; expected `design` or `print`")));
-            }
-            None => return Err(one("kind", "missing or not a string; expected `design` or `print`".into())),
-        };
-        spec.validate()?;
-        Ok(spec)
-    }
-
-    /// Field-level checks that types alone do not express.
-    pub fn validate(&self) -> Result<(), SpecErrors> {
-        let mut errors = Vec::new();
-        check_name(self.name(), &mut errors);
-        let (copies, printer) = match self {
-            Self::Design(d) => (d.copies, d.printer.as_deref()),
-            Self::Print(p) => (p.copies, p.printer.as_deref()),
-        };
-        if copies == 0 || copies > MAX_COPIES {
-            errors.push(FieldError::new("copies", format!("must be 1 to {MAX_COPIES}, got {copies}")));
-        }
-        if let Some(printer) = printer {
-            check_slug("printer", printer, &mut errors);
-        }
-        match self {
-            Self::Print(p) => {
-                if let Some(material) = &p.material {
-                    check_slug("material", material, &mut errors);
-                }
-                if let Some(why) = file_name_problem(&p.gcode) {
-                    errors.push(FieldError::new("gcode", bad_file(&p.gcode, why)));
-                } else if !has_gcode_extension(&p.gcode) {
-                    errors.push(FieldError::new("gcode", "must name a `.gcode`, `.gco` or `.g` file"));
-                }
-            }
-            Self::Design(d) => d.validate(&mut errors),
-        }
-        if errors.is_empty() { Ok(()) } else { Err(SpecErrors(errors)) }
-    }
-
-    pub fn name(&self) -> &str {
-        match self {
-            Self::Design(d) => &d.name,
-            Self::Print(p) => &p.name,
-        }
-    }
-
-    pub fn kind(&self) -> &'static str {
-        match self {
-            Self::Design(_) => "design",
-            Self::Print(_) => "print",
-        }
-    }
-
-    pub fn copies(&self) -> u32 {
-        match self {
-            Self::Design(d) => d.copies,
-            Self::Print(p) => p.copies,
-        }
-    }
-
-    pub fn priority(&self) -> i32 {
-        match self {
-            Self::Design(d) => d.priority,
-            Self::Print(p) => p.priority,
-        }
-    }
-
-    /// The farm printer the job asks for, if any.
-    pub fn printer(&self) -> Option<&str> {
-        match self {
-            Self::Design(d) => d.printer.as_deref(),
-            Self::Print(p) => p.printer.as_deref(),
-        }
-    }
-
-    /// Names of files that must be uploaded together with this spec.
-    pub fn required_files(&self) -> Vec<&str> {
-        match self {
-            Self::Print(p) => vec![p.gcode.as_str()],
-            Self::Design(d) => {
-                let mut files: Vec<&str> = d.shapes.iter().filter_map(|s| s.strip_prefix("file:")).collect();
-                files.extend(d.target.model.as_deref());
-                files
-            }
-        }
-    }
-}
-
-impl DesignSpec {
-    fn validate(&self, errors: &mut Vec<FieldError>) {
-        if self.shapes.is_empty() || self.shapes.len() > 2 {
-            errors.push(FieldError::new("shapes", format!("must list one or two shapes, got {}", self.shapes.len())));
-        }
-        for (i, shape) in self.shapes.iter().enumerate() {
-            let field = format!("shapes[{i}]");
-            if let Some(file) = shape.strip_prefix("file:") {
-                if let Some(why) = file_name_problem(file) {
-                    errors.push(FieldError::new(field, bad_file(file, why)));
-                } else if crate::RESERVED_NAMES.contains(&file) {
-                    errors.push(FieldError::new(field, format!("`{file}` is the name of a file the job writes")));
-                }
-            } else {
-                let before = errors.len();
-                check_slug(&field, shape, errors);
-                if errors.len() == before && !dualtile_tiling::library::names().contains(&shape.as_str()) {
-                    errors.push(FieldError::new(
-                        field,
-                        format!(
-                            "no library shape `{shape}` (library: {}); an uploaded file is `file:NAME`",
-                            dualtile_tiling::library::names().join(", ")
-                        ),
-                    ));
-                }
-            }
-        }
-        check_slug("profile", &self.profile, errors);
-        check_slug("material", &self.material, errors);
-        let t = &self.target;
-        if t.tiles.is_some() && matches!(t.kind, TargetKind::Shell | TargetKind::Tiling) {
+        } else if is_valid_name(shape) && !library.contains(&shape.as_str()) {
             errors.push(FieldError::new(
-                "target.tiles",
-                "belongs to a `panel` or `laser` target (a shell's count is `options.shell.tiles`)",
+                field,
+                format!(
+                    "no library shape `{shape}` (library: {}); an uploaded file is `file:NAME`",
+                    library.join(", ")
+                ),
             ));
         }
-        match t.kind {
-            TargetKind::Shell => match (&t.model, &t.primitive) {
-                (None, None) => errors.push(FieldError::new("target", "a `shell` target needs `model` or `primitive`")),
-                (Some(_), Some(_)) => {
-                    errors.push(FieldError::new("target", "give either `model` or `primitive`, not both"));
-                }
-                (Some(model), None) => {
-                    if let Some(why) = file_name_problem(model) {
-                        errors.push(FieldError::new("target.model", bad_file(model, why)));
-                    }
-                }
-                (None, Some(p)) => {
-                    if let Err(message) = p
-                        .text()
-                        .and_then(|t| dualtile_shell::Primitive::parse(&t).map(|_| ()).map_err(|e| e.to_string()))
-                    {
-                        errors.push(FieldError::new("target.primitive", message));
-                    }
-                }
-            },
-            TargetKind::Tiling => {
-                if t.model.is_some() || t.primitive.is_some() || t.size_mm.is_some() {
-                    errors.push(FieldError::new(
-                        "target",
-                        "a `tiling` target takes no `model`, `primitive` or `size_mm`",
-                    ));
-                }
-                if self.print {
-                    errors
-                        .push(FieldError::new("print", "a `tiling` job makes tiling files only; it cannot be printed"));
-                }
-            }
-            TargetKind::Panel | TargetKind::Laser => {
-                if t.model.is_some() || t.primitive.is_some() {
-                    errors.push(FieldError::new("target", "`model` and `primitive` belong to a `shell` target"));
-                }
-                if let Some(n) = t.tiles {
-                    let max = dualtile_pattern::MAX_TILES;
-                    if !(1..=max).contains(&(n as usize)) {
-                        errors.push(FieldError::new("target.tiles", format!("must be 1 to {max}, got {n}")));
-                    }
-                    let scale = self.options.get("pattern").and_then(|p| p.get("scale"));
-                    if scale.is_some() {
-                        errors.push(FieldError::new(
-                            "target.tiles",
-                            "give either `target.tiles` or `options.pattern.scale`, not both",
-                        ));
-                    }
-                }
-                if let Some(size) = t.size_mm {
-                    for (axis, v) in ["width", "height"].iter().zip(size) {
-                        if !(v.is_finite() && v > 0.0) {
-                            errors.push(FieldError::new(
-                                "target.size_mm",
-                                format!("{axis} must be a positive number of mm, got {v}"),
-                            ));
-                        }
-                    }
-                }
-            }
-        }
-        if let Some(fem) = &self.fem {
-            fem.validate(t.kind, errors);
-        }
-        if self.print && t.kind == TargetKind::Laser {
-            errors.push(FieldError::new("print", "a laser job produces cut files to download; it cannot be printed"));
-        }
-        for (stage, value) in &self.options {
-            if let Some((_, why)) = NOT_STAGES.iter().find(|(name, _)| *name == stage) {
-                errors
-                    .push(FieldError::new(format!("options.{stage}"), format!("no stage reads these options: {why}")));
-            } else if !STAGES.contains(&stage.as_str()) {
-                errors.push(FieldError::new(
-                    format!("options.{stage}"),
-                    format!("unknown stage; expected one of {}", STAGES.join(", ")),
-                ));
-            } else if !value.is_object() {
-                errors.push(FieldError::new(format!("options.{stage}"), "must be a table of options"));
-            }
-        }
-        if let Err(mut e) = crate::options::StageOptions::from_spec(self) {
-            errors.append(&mut e.0);
+    }
+    let target = &spec.target;
+    if target.kind == TargetKind::Shell
+        && target.model.is_none()
+        && let Some(primitive) = &target.primitive
+        && let Ok(text) = primitive.text()
+        && let Err(e) = dualtile_shell::Primitive::parse(&text)
+    {
+        errors.push(FieldError::new("target.primitive", e.to_string()));
+    }
+    if matches!(target.kind, TargetKind::Panel | TargetKind::Laser)
+        && let Some(n) = target.tiles
+    {
+        let max = dualtile_pattern::MAX_TILES;
+        if n as usize > max {
+            errors.push(FieldError::new("target.tiles", format!("must be 1 to {max}, got {n}")));
         }
     }
-}
-
-impl DesignSpec {
-    /// The profile and material must exist and suit the target: a laser
-    /// target needs a cutter and a sheet, a panel or shell an FDM or SLA
-    /// printer and its filament or resin; only FDM jobs can be printed.
-    pub fn check_profiles(&self, profiles: &ProfileSet) -> Result<(), SpecErrors> {
-        let one = |field: &str, message: String| Err(SpecErrors(vec![FieldError::new(field, message)]));
-        let printer = match profiles.printer(&self.profile) {
-            Ok(p) => p,
-            Err(e) => return one("profile", e.to_string()),
-        };
-        let material = match profiles.material(&self.material) {
-            Ok(m) => m,
-            Err(e) => return one("material", e.to_string()),
-        };
-        let kind = printer.profile.kind();
-        let fits = match self.target.kind {
-            TargetKind::Laser => kind == "laser",
-            TargetKind::Panel | TargetKind::Shell => kind == "fdm" || kind == "sla",
-            TargetKind::Tiling => true,
-        };
-        if !fits {
-            return one(
-                "profile",
-                format!("`{}` is a {kind} profile; it cannot make a `{}` target", self.profile, self.target.kind),
-            );
-        }
-        let wanted = match kind {
-            "fdm" => "filament",
-            "sla" => "resin",
-            _ => "sheet",
-        };
-        if material.profile.kind() != wanted {
-            return one(
-                "material",
-                format!(
-                    "`{}` is a {} material; a {kind} profile needs {wanted}",
-                    self.material,
-                    material.profile.kind()
-                ),
-            );
-        }
-        if self.fem.is_some()
-            && let Err(e) = dualtile_fem::Elastic::from_material(&self.material, &material.profile)
-        {
-            return one("material", format!("the [fem] check needs an elastic material: {e}"));
-        }
-        if self.print && kind != "fdm" {
-            return one("print", format!("only FDM jobs can be printed; `{}` is {kind}", self.profile));
-        }
-        Ok(())
-    }
-}
-
-impl FemSpec {
-    fn validate(&self, target: TargetKind, errors: &mut Vec<FieldError>) {
-        if matches!(target, TargetKind::Tiling | TargetKind::Laser) {
-            errors.push(FieldError::new("fem", format!("a `{target}` target makes no solid part to check")));
-        }
-        for (i, text) in self.fix.iter().enumerate() {
+    if let Some(fem) = &spec.fem {
+        for (i, text) in fem.fix.iter().enumerate() {
             if let Err(e) = dualtile_fem::Support::parse(text) {
                 errors.push(FieldError::new(format!("fem.fix[{i}]"), e.to_string()));
             }
         }
-        for (i, text) in self.load.iter().enumerate() {
+        for (i, text) in fem.load.iter().enumerate() {
             if let Err(e) = dualtile_fem::Load::parse(text) {
                 errors.push(FieldError::new(format!("fem.load[{i}]"), e.to_string()));
             }
         }
-        if self.fix.is_empty() {
-            errors.push(FieldError::new("fem.fix", "at least one support, such as `z<=2`"));
-        }
-        if self.load.is_empty() {
-            errors.push(FieldError::new("fem.load", "at least one load, such as `force=0,0,-10@z>=90`"));
-        }
-        if let Some(sf) = self.safety_factor
-            && !(sf.is_finite() && sf > 0.0)
-        {
-            errors.push(FieldError::new("fem.safety_factor", format!("must be a positive number, got {sf}")));
-        }
     }
-}
-
-fn decode<T: serde::de::DeserializeOwned>(value: serde_json::Value) -> Result<T, SpecErrors> {
-    decode_at("", value)
-}
-
-/// Decode `value`, naming a bad field by its path under `prefix`.
-pub(crate) fn decode_at<T: serde::de::DeserializeOwned>(
-    prefix: &str,
-    value: serde_json::Value,
-) -> Result<T, SpecErrors> {
-    serde_path_to_error::deserialize(value).map_err(|e| {
-        let path = e.path().to_string();
-        let field = match (prefix.is_empty(), path == ".") {
-            (true, true) => String::new(),
-            (true, false) => path,
-            (false, true) => prefix.to_owned(),
-            (false, false) => format!("{prefix}.{path}"),
-        };
-        SpecErrors(vec![FieldError::new(field, e.into_inner().to_string())])
-    })
-}
-
-fn check_name(name: &str, errors: &mut Vec<FieldError>) {
-    if name.trim().is_empty() {
-        errors.push(FieldError::new("name", "must not be empty"));
-    } else if name.chars().count() > MAX_NAME_CHARS {
-        errors.push(FieldError::new("name", format!("longer than {MAX_NAME_CHARS} characters")));
-    } else if name.chars().any(char::is_control) {
-        errors.push(FieldError::new("name", "must not contain control characters"));
+    if let Err(mut e) = crate::options::StageOptions::from_spec(spec) {
+        errors.append(&mut e.0);
     }
-}
-
-/// Profile, material, printer and library names: lower-case words joined by
-/// `-`, `_` or `.`, so they can never be read as paths.
-fn check_slug(field: &str, value: &str, errors: &mut Vec<FieldError>) {
-    let ok = !value.is_empty()
-        && value.len() <= 64
-        && value.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || matches!(c, '-' | '_' | '.'))
-        && value.starts_with(|c: char| c.is_ascii_alphanumeric());
-    if !ok {
-        errors.push(FieldError::new(
-            field,
-            format!("`{value}` is not a valid name (lower-case letters, digits, `-`, `_`, `.`; at most 64)"),
-        ));
-    }
-}
-
-pub fn has_gcode_extension(name: &str) -> bool {
-    let lower = name.to_ascii_lowercase();
-    [".gcode", ".gco", ".g"].iter().any(|ext| lower.ends_with(ext))
-}
-
-/// Why `name` cannot be the name of a file from outside (an upload, a
-/// spec), or `None` if it can: one plain path component, no separators, no
-/// `..`, no leading dot, no control characters.
-pub fn file_name_problem(name: &str) -> Option<&'static str> {
-    if name.is_empty() {
-        Some("it is empty")
-    } else if name.len() > MAX_FILE_NAME {
-        Some("it is too long")
-    } else if name.contains(['/', '\\']) {
-        Some("it contains a path separator")
-    } else if name.starts_with('.') {
-        Some("it starts with a dot")
-    } else if name.chars().any(|c| c.is_control() || c == ':') {
-        Some("it contains control characters or `:`")
-    } else {
-        None
-    }
-}
-
-/// Longest file name we accept.
-pub const MAX_FILE_NAME: usize = 128;
-
-fn bad_file(name: &str, why: &str) -> String {
-    format!("file name `{name}` is not allowed: {why}")
-}
-
-fn toml_message(e: &toml::de::Error) -> String {
-    format!("not valid TOML: {}", e.message())
 }
 
 #[cfg(test)]
@@ -657,21 +105,10 @@ rule = "rotation"
 "#;
 
     #[test]
-    fn a_toml_design_spec_decodes_and_json_says_the_same() {
-        let spec = JobSpec::parse(CAMEL_DOG).unwrap();
-        let JobSpec::Design(d) = &spec else { panic!("not a design job: {spec:?}") };
-        assert_eq!(d.shapes, ["camel", "dog"]);
-        assert_eq!(d.target.kind, TargetKind::Panel);
-        assert_eq!(spec.copies(), 1);
-        let json = serde_json::to_string(&spec).unwrap();
-        assert_eq!(JobSpec::parse(&json).unwrap(), spec);
-    }
-
-    #[test]
     fn tile_counts_are_checked_and_exclude_a_scale() {
         let with = |extra: &str| CAMEL_DOG.replace("[target]\n", &format!("[target]\n{extra}\n"));
         let fields = |text: &str| -> Vec<(String, String)> {
-            JobSpec::parse(text).map_or_else(|e| e.0.into_iter().map(|f| (f.field, f.message)).collect(), |_| vec![])
+            parse(text).map_or_else(|e| e.0.into_iter().map(|f| (f.field, f.message)).collect(), |_| vec![])
         };
         assert_eq!(fields(&with("tiles = 24")), vec![]);
         for bad in ["tiles = -3", "tiles = 0", "tiles = 20001", "tiles = \"many\""] {
@@ -691,40 +128,14 @@ rule = "rotation"
     }
 
     #[test]
-    fn unknown_fields_are_named_with_their_path() {
-        let text = CAMEL_DOG.replace("size_mm", "sise_mm");
-        let errors = JobSpec::parse(&text).unwrap_err();
-        assert_eq!(errors.0.len(), 1);
-        assert_eq!(errors.0[0].field, "target.sise_mm");
-        assert!(errors.0[0].message.contains("sise_mm"), "{errors}");
-    }
-
-    #[test]
-    fn every_semantic_problem_is_reported_at_once() {
-        let text = r#"{"kind": "design", "name": "", "shapes": ["Camel", "file:../x.svg", "c"],
-            "target": {"kind": "shell"}, "profile": "prusa-mk3s", "material": "pla",
-            "copies": 0, "options": {"magic": {}}}"#;
-        let errors = JobSpec::parse(text).unwrap_err();
-        let fields: Vec<_> = errors.0.iter().map(|e| e.field.as_str()).collect();
-        for expected in ["name", "copies", "shapes", "shapes[0]", "shapes[1]", "target", "options.magic"] {
-            assert!(fields.contains(&expected), "{expected} missing from {fields:?}");
-        }
-    }
-
-    #[test]
-    fn print_specs_need_a_plain_gcode_file_name() {
-        for (gcode, ok) in
-            [("part.gcode", true), ("../part.gcode", false), ("dir/part.gcode", false), ("part.stl", false)]
-        {
-            let text = format!(r#"{{"kind": "print", "name": "p", "gcode": "{gcode}"}}"#);
-            assert_eq!(JobSpec::parse(&text).is_ok(), ok, "{gcode}");
-        }
-    }
-
-    #[test]
-    fn unknown_kinds_and_broken_text_are_explained() {
-        assert_eq!(JobSpec::parse("kind = \"sculpt\"").unwrap_err().0[0].field, "kind");
-        assert!(JobSpec::parse("{ nope").unwrap_err().to_string().contains("JSON"));
-        assert!(JobSpec::parse("kind = ").unwrap_err().to_string().contains("TOML"));
+    fn the_stages_checks_come_on_top_of_the_spec_crates_and_all_at_once() {
+        let text = r#"{"kind": "design", "name": "", "shapes": ["Camel", "unicorn"],
+            "target": {"kind": "shell", "primitive": "cube:3"}, "profile": "prusa-mk3s", "material": "pla",
+            "fem": {"fix": ["q<=2"], "load": ["gravity"]}}"#;
+        let own: Vec<_> = JobSpec::parse(text).unwrap_err().0.into_iter().map(|e| e.field).collect();
+        assert_eq!(own, ["name", "shapes[0]"], "the spec crate alone judges no library, primitive or support");
+        let all: Vec<_> = parse(text).unwrap_err().0.into_iter().map(|e| e.field).collect();
+        assert_eq!(all, ["name", "shapes[0]", "shapes[1]", "target.primitive", "fem.fix[0]"]);
+        assert_eq!(from_value(serde_json::from_str(text).unwrap()).unwrap_err(), parse(text).unwrap_err());
     }
 }

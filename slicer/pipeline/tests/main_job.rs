@@ -7,7 +7,7 @@ use dualtile_tiling::{TileKind, Tiling};
 
 fn job(name: &str) -> DesignSpec {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../jobs").join(name);
-    match JobSpec::parse(&std::fs::read_to_string(&path).unwrap()).unwrap() {
+    match dualtile_pipeline::spec::parse(&std::fs::read_to_string(&path).unwrap()).unwrap() {
         JobSpec::Design(d) => d,
         other @ JobSpec::Print(_) => panic!("{name} is not a design job: {other:?}"),
     }

@@ -3,7 +3,7 @@
 use dualtile_pipeline::{Cancel, Control, Inputs, JobSpec, Progress, Stage};
 
 fn spec(text: &str) -> dualtile_pipeline::DesignSpec {
-    match JobSpec::parse(text).unwrap() {
+    match dualtile_pipeline::spec::parse(text).unwrap() {
         JobSpec::Design(d) => d,
         JobSpec::Print(_) => panic!("not a design"),
     }

@@ -7,7 +7,7 @@ use dualtile_pipeline::{Cancel, Control, DesignSpec, Inputs, JobSpec, PipelineEr
 use dualtile_profiles::ProfileSet;
 
 fn design(text: &str) -> DesignSpec {
-    match JobSpec::parse(text).unwrap() {
+    match dualtile_pipeline::spec::parse(text).unwrap() {
         JobSpec::Design(d) => d,
         other @ JobSpec::Print(_) => panic!("not a design job: {other:?}"),
     }
@@ -124,22 +124,22 @@ fn bad_specs_are_refused_field_by_field_before_anything_runs() {
     let profiles = ProfileSet::builtin().unwrap();
     let bad_option =
         TILING.replace("rule = \"flip1\"", "rule = \"flip1\"\nrull = 3\n[options.slice]\ninfill_density_percent = 140");
-    let errors = JobSpec::parse(&bad_option).unwrap_err();
+    let errors = dualtile_pipeline::spec::parse(&bad_option).unwrap_err();
     assert_eq!(fields(&errors), ["options.tiling.rull", "options.slice.infill_density_percent"], "{errors}");
 
     let bad_rule = TILING.replace("flip1", "spiral");
-    assert_eq!(fields(&JobSpec::parse(&bad_rule).unwrap_err()), ["options.tiling.rule"]);
+    assert_eq!(fields(&dualtile_pipeline::spec::parse(&bad_rule).unwrap_err()), ["options.tiling.rule"]);
 
     let unknown_shape = TILING.replace("\"dog\"", "\"unicorn\"");
-    let errors = JobSpec::parse(&unknown_shape).unwrap_err();
+    let errors = dualtile_pipeline::spec::parse(&unknown_shape).unwrap_err();
     assert_eq!(fields(&errors), ["shapes[1]"]);
     assert!(errors.to_string().contains("unicorn"), "{errors}");
 
     let reserved = TILING.replace("\"dog\"", "\"file:tiling.json\"");
-    assert_eq!(fields(&JobSpec::parse(&reserved).unwrap_err()), ["shapes[1]"]);
+    assert_eq!(fields(&dualtile_pipeline::spec::parse(&reserved).unwrap_err()), ["shapes[1]"]);
 
     let printed_tiling = TILING.replace("material = \"pla\"", "material = \"pla\"\nprint = true");
-    assert_eq!(fields(&JobSpec::parse(&printed_tiling).unwrap_err()), ["print"]);
+    assert_eq!(fields(&dualtile_pipeline::spec::parse(&printed_tiling).unwrap_err()), ["print"]);
 
     let wrong_material = design(&TILING.replace("\"pla\"", "\"standard-resin\""));
     assert_eq!(fields(&dualtile_pipeline::validate(&wrong_material, &profiles).unwrap_err()), ["material"]);
@@ -162,7 +162,7 @@ fn the_tiling_lambda_is_auto_by_default_a_number_or_refused_by_name() {
     assert!(!fixed.trades() && fixed.morph.lambda == 0.3);
     assert_eq!(options(&with("1")).unwrap().morph.lambda, 1.0, "an integer is a number too");
     for bad in ["-1", "1.5", "\"sometimes\"", "\"0.3\"", "true"] {
-        let errors = JobSpec::parse(&with(bad)).unwrap_err();
+        let errors = dualtile_pipeline::spec::parse(&with(bad)).unwrap_err();
         assert_eq!(fields(&errors), ["options.tiling.lambda"], "{bad}: {errors}");
         let text = errors.to_string();
         assert!(
@@ -170,7 +170,7 @@ fn the_tiling_lambda_is_auto_by_default_a_number_or_refused_by_name() {
             "{bad}: {text}"
         );
     }
-    let errors = JobSpec::parse(&with("\"sometimes\"")).unwrap_err().to_string();
+    let errors = dualtile_pipeline::spec::parse(&with("\"sometimes\"")).unwrap_err().to_string();
     assert!(errors.contains("sometimes"), "the bad value is quoted back: {errors}");
 }
 
@@ -182,7 +182,7 @@ fn option_sections_no_stage_reads_are_refused_by_name_and_nothing_runs() {
         [("fem", "[fem]"), ("gcode", "profiles"), ("laser", "target.size_mm"), ("tilling", "expected one of")]
     {
         let text = format!("{TILING}[options.{section}]\nsomething = 1\n");
-        let errors = JobSpec::parse(&text).unwrap_err();
+        let errors = dualtile_pipeline::spec::parse(&text).unwrap_err();
         assert_eq!(fields(&errors), [format!("options.{section}").as_str()], "{errors}");
         assert!(errors.to_string().contains(hint), "{section}: {errors}");
     }

@@ -23,14 +23,14 @@ load = ["force=0,0,-5@z>=27"]
 "#;
 
 fn design(text: &str) -> DesignSpec {
-    match JobSpec::parse(text).unwrap() {
+    match dualtile_pipeline::spec::parse(text).unwrap() {
         JobSpec::Design(d) => d,
         other @ JobSpec::Print(_) => panic!("not a design job: {other:?}"),
     }
 }
 
 fn fields(text: &str) -> Vec<String> {
-    JobSpec::parse(text).unwrap_err().0.into_iter().map(|e| e.field).collect()
+    dualtile_pipeline::spec::parse(text).unwrap_err().0.into_iter().map(|e| e.field).collect()
 }
 
 #[test]

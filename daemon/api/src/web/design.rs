@@ -252,7 +252,7 @@ pub fn spec_from(values: &FormValues, for_suggest: bool) -> Result<JobSpec, Form
     if let Some(scale) = scale {
         spec["options"] = json!({ "pattern": { "scale": scale } });
     }
-    JobSpec::from_value(spec).map_err(|e| e.0)
+    dualtile_pipeline::spec::from_value(spec).map_err(|e| e.0)
 }
 
 fn with_form_fields(errors: Vec<FieldError>) -> FormErrors {

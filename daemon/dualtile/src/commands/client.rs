@@ -81,7 +81,7 @@ fn read_job(path: &Path, printer: Option<String>, copies: Option<u32>) -> Result
         JobSpec::Print(PrintSpec { name, gcode: file_name, printer: None, copies: 1, priority: 0, material: None })
     } else {
         let text = std::fs::read_to_string(path).map_err(|e| Failure::user(format!("{}: {e}", path.display())))?;
-        JobSpec::parse(&text).map_err(|e| Failure::user(format!("{}: {e}", path.display())))?
+        dualtile_pipeline::spec::parse(&text).map_err(|e| Failure::user(format!("{}: {e}", path.display())))?
     };
     match &mut spec {
         JobSpec::Print(p) => {

@@ -36,7 +36,7 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
         return print_locally(&args.job, DEFAULT_PRINT_PROFILE, speed).map(|_| ());
     }
     let text = std::fs::read_to_string(&args.job).map_err(|e| Failure::user(format!("{}: {e}", args.job.display())))?;
-    let spec = JobSpec::parse(&text).map_err(|e| Failure::user(prefixed(&args.job, &e.to_string())))?;
+    let spec = dualtile_pipeline::spec::parse(&text).map_err(|e| Failure::user(prefixed(&args.job, &e.to_string())))?;
     let folder = args.job.parent().map_or_else(|| PathBuf::from("."), PathBuf::from);
     match spec {
         JobSpec::Print(p) => print_locally(&folder.join(&p.gcode), DEFAULT_PRINT_PROFILE, speed).map(|_| ()),
