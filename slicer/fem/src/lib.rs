@@ -18,7 +18,10 @@ pub mod factor;
 pub mod generate;
 pub mod load;
 pub mod mesh;
-pub mod midsurface;
+/// The mid-surface a shell or panel stage hands the FEM; it lives in `dualtile-mesh`, below both.
+pub mod midsurface {
+    pub use dualtile_mesh::midsurface::*;
+}
 pub mod model;
 pub mod offset;
 pub mod output;

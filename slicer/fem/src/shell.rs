@@ -10,13 +10,7 @@ use crate::element::{add, cross, norm, scale, sub};
 use crate::error::ShellError;
 use crate::mesh::TetMesh;
 use crate::offset::{directions, layer_tets, level_offset};
-
-/// An indexed triangle mesh (mm): the shell's mid-surface. Triangles are counter-clockwise seen from the outer side.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-pub struct SurfaceMesh {
-    pub positions: Vec<[f64; 3]>,
-    pub triangles: Vec<[u32; 3]>,
-}
+pub use dualtile_mesh::SurfaceMesh;
 
 /// Options of [`extrude_shell`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

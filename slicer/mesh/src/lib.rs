@@ -6,6 +6,7 @@
 //! * Readers never panic on arbitrary bytes: anything malformed is a
 //!   [`MeshError`] that names what is wrong.
 mod measure;
+pub mod midsurface;
 mod obj;
 mod repair;
 pub mod shapes;
@@ -16,6 +17,7 @@ use std::path::Path;
 
 pub use glam::DVec3;
 pub use measure::Bounds;
+pub use midsurface::{MidSurface, MidSurfaceError, SurfaceMesh};
 pub use repair::{Cleanup, TopologyReport};
 
 /// A point or vector in millimetres.

@@ -4,10 +4,10 @@
 //! thickness either side, which gives back the panel's own slab.
 //!
 //! Here, with the panel, because the panel owns the geometry (its solid and
-//! where its connectors fell); `dualtile-fem` depends on nothing of ours but
-//! profiles, so this edge adds no cycle.
-use dualtile_fem::{MidSurface, SurfaceMesh};
+//! where its connectors fell); the type is the mesh crate's, so a 2D stage
+//! hands the FEM its part without depending on it.
 use dualtile_geom::Point;
+use dualtile_mesh::{MidSurface, SurfaceMesh};
 
 use crate::Panel;
 

@@ -31,6 +31,6 @@ fn a_panels_mid_surface_covers_its_solid_at_half_thickness_with_its_connectors()
         assert_eq!(c[2], half);
     }
     // The FEM stage's reader accepts it as written.
-    let back = dualtile_fem::MidSurface::from_json(&mid.to_json()).unwrap();
+    let back = dualtile_mesh::MidSurface::from_json(&mid.to_json()).unwrap();
     assert_eq!(back.surface.triangles.len(), s.triangles.len());
 }

@@ -1,11 +1,19 @@
-//! `midsurface.json`: how a shell stage hands its design to the FEM stage without re-deriving it from a
+//! `midsurface.json`: how a shell or panel stage hands its design to the FEM stage without re-deriving it from a
 //! watertight STL (which has lost the wall's mid-surface and thickness field).
+//!
+//! Here, below both the stages that make a mid-surface (`pattern`, `shell`) and the one that reads it (`fem`), so
+//! that a 2D stage need not depend on the FEM's linear algebra to hand it its part.
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::shell::SurfaceMesh;
+/// An indexed triangle mesh (mm): the shell's mid-surface. Triangles are counter-clockwise seen from the outer side.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct SurfaceMesh {
+    pub positions: Vec<[f64; 3]>,
+    pub triangles: Vec<[u32; 3]>,
+}
 
 /// A shell's mid-surface (triangles counter-clockwise seen from outside), its wall thickness per vertex, and the
 /// tiling vertices that became connectors (3D positions on the mid-surface).
@@ -75,11 +83,28 @@ impl MidSurface {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::generate::grid_surface;
+
+    /// A 30 × 20 mm rectangle as `nx × ny` cells of two triangles each, in z = 0.
+    fn grid(nx: u32, ny: u32) -> SurfaceMesh {
+        let positions = (0..=ny)
+            .flat_map(|j| {
+                (0..=nx).map(move |i| [30.0 * f64::from(i) / f64::from(nx), 20.0 * f64::from(j) / f64::from(ny), 0.0])
+            })
+            .collect();
+        let id = |i: u32, j: u32| i + (nx + 1) * j;
+        let triangles = (0..ny)
+            .flat_map(|j| {
+                (0..nx).flat_map(move |i| {
+                    [[id(i, j), id(i + 1, j), id(i + 1, j + 1)], [id(i, j), id(i + 1, j + 1), id(i, j + 1)]]
+                })
+            })
+            .collect();
+        SurfaceMesh { positions, triangles }
+    }
 
     #[test]
     fn a_mid_surface_round_trips_and_bad_fields_are_named() {
-        let surface = grid_surface(3, 2, 30.0, 20.0, |p| p);
+        let surface = grid(3, 2);
         let thickness = vec![1.2; surface.positions.len()];
         let mid = MidSurface { surface, thickness_mm: thickness, connectors: vec![[15.0, 10.0, 0.0]] };
         assert_eq!(MidSurface::from_json(&mid.to_json()).unwrap(), mid);
