@@ -13,7 +13,7 @@
 //! tile as laid; where the map shrinks the plane the same reach is shorter on the surface.
 use std::collections::HashMap;
 
-use dualtile_geom::{Point, Polygon};
+use dualtile_geom::{Point, Polygon, point_segment_distance};
 use serde::Serialize;
 
 use crate::surface::MappedSurface;
@@ -123,7 +123,7 @@ impl SegmentGrid {
                 self.cells.get(&(x + dx, y + dy)).is_some_and(|list| {
                     list.iter().any(|&i| {
                         let (a, b) = self.segments[i as usize];
-                        segment_distance(p, a, b) <= reach
+                        point_segment_distance(p, a, b) <= reach
                     })
                 })
             })
@@ -135,12 +135,6 @@ impl SegmentGrid {
             .get(&self.key(p))
             .is_some_and(|list| list.iter().any(|&i| self.polygons[i as usize].contains(p)))
     }
-}
-
-fn segment_distance(p: Point, a: Point, b: Point) -> f64 {
-    let d = b - a;
-    let t = if d.length_squared() > 0.0 { ((p - a).dot(d) / d.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
-    p.distance(a + d * t)
 }
 
 #[cfg(test)]

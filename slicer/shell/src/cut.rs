@@ -8,7 +8,9 @@
 use std::collections::{HashMap, HashSet};
 
 use dualtile_geom::simplify::simplify_polyline;
-use dualtile_geom::{BoundingBox, Join, PeriodicPattern, Point, Polygon, Region};
+use dualtile_geom::{
+    BoundingBox, Join, PeriodicPattern, Point, Polygon, Region, point_segment_distance, segment_distance,
+};
 use dualtile_mesh::{Mesh, Vec3};
 use serde::Serialize;
 use spade::{AngleLimit, ConstrainedDelaunayTriangulation, Point2, RefinementParameters, Triangulation};
@@ -1063,7 +1065,7 @@ pub fn near_cut_holes(cut: &CutSurface, u_period: Option<f64>, points: &[Point],
         .map(|&p| {
             holes.iter().any(|(hole, grown)| {
                 grown.contains(p)
-                    && (hole.contains(p) || hole.edges().any(|(a, b)| segment_distance(p, a, b) <= reach_mm))
+                    && (hole.contains(p) || hole.edges().any(|(a, b)| point_segment_distance(p, a, b) <= reach_mm))
             })
         })
         .collect()
@@ -1074,14 +1076,8 @@ fn polygon_distance(a: &Polygon, b: &Polygon) -> f64 {
     let mut best = f64::INFINITY;
     for (p, q) in a.edges() {
         for (r, t) in b.edges() {
-            best = best.min(crate::from_model::segments_apart(p, q, r, t));
+            best = best.min(segment_distance(p, q, r, t));
         }
     }
     best
-}
-
-fn segment_distance(p: Point, a: Point, b: Point) -> f64 {
-    let d = b - a;
-    let t = if d.length_squared() > 0.0 { ((p - a).dot(d) / d.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
-    p.distance(a + d * t)
 }

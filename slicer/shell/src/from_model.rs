@@ -11,7 +11,7 @@
 use std::collections::HashMap;
 use std::time::Instant;
 
-use dualtile_geom::{Point, Polygon};
+use dualtile_geom::{Point, Polygon, segment_distance};
 use dualtile_mesh::{Mesh, Vec3};
 use dualtile_param::{ParamOptions, parametrise};
 use dualtile_tiling::Tiling;
@@ -490,30 +490,6 @@ impl Outline {
             !hole.contains(a) && hole.edges().all(|(p, q)| segment_distance(a, b, p, q) >= margin)
         })
     }
-}
-
-fn point_segment_distance(p: Point, a: Point, b: Point) -> f64 {
-    let d = b - a;
-    let t = if d.length_squared() > 0.0 { ((p - a).dot(d) / d.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
-    p.distance(a + d * t)
-}
-
-/// The distance between segments `a`–`b` and `p`–`q` (0 if they cross).
-pub(crate) fn segments_apart(a: Point, b: Point, p: Point, q: Point) -> f64 {
-    segment_distance(a, b, p, q)
-}
-
-fn segment_distance(a: Point, b: Point, p: Point, q: Point) -> f64 {
-    let side = |o: Point, u: Point, w: Point| (u - o).perp_dot(w - o);
-    let crosses =
-        side(a, b, p).signum() * side(a, b, q).signum() < 0.0 && side(p, q, a).signum() * side(p, q, b).signum() < 0.0;
-    if crosses {
-        return 0.0;
-    }
-    point_segment_distance(a, p, q)
-        .min(point_segment_distance(b, p, q))
-        .min(point_segment_distance(p, a, b))
-        .min(point_segment_distance(q, a, b))
 }
 
 #[cfg(test)]

@@ -1,7 +1,7 @@
 //! Shared helpers: tilings from the shipped library and geometry checks
 //! written independently of the crate's own code.
 #![allow(dead_code)]
-use dualtile_geom::{BoundingBox, Point, Polygon};
+use dualtile_geom::{BoundingBox, Point, Polygon, point_segment_distance, segment_distance};
 use dualtile_tiling::{Rule, SearchOptions, ShapeOptions, Tiling, library, tile};
 
 /// The best tiling of two shipped shapes under one rule, at λ = 0.5.
@@ -17,17 +17,6 @@ pub fn tiling(primary: &str, secondary: &str, rule: Rule) -> Tiling {
     Tiling::from_candidate(&found[0], primary, secondary, found[0].coupled.lambda)
 }
 
-fn point_segment(p: Point, a: Point, b: Point) -> f64 {
-    let ab = b - a;
-    let t = if ab.length_squared() > 0.0 { ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
-    p.distance(a + ab * t)
-}
-
-fn segments_cross(a: Point, b: Point, c: Point, d: Point) -> bool {
-    let side = |p: Point, q: Point, r: Point| (q - p).perp_dot(r - p);
-    side(a, b, c) * side(a, b, d) < 0.0 && side(c, d, a) * side(c, d, b) < 0.0
-}
-
 /// Distance between two disjoint rings (0 if their edges cross), by brute force over
 /// the edges that are near each other at all; points inside `only_within` (if given) only.
 pub fn ring_gap(p: &Polygon, q: &Polygon, only_within: Option<(Point, f64)>) -> f64 {
@@ -37,20 +26,17 @@ pub fn ring_gap(p: &Polygon, q: &Polygon, only_within: Option<(Point, f64)>) -> 
     let keep = |a: Point, b: Point, other: &Polygon| {
         let near_box = other.bbox().expanded(FAR_MM);
         let seg = BoundingBox::from_points([&a, &b]);
-        seg.overlaps(&near_box) && only_within.is_none_or(|(c, r)| point_segment(c, a, b) <= r)
+        seg.overlaps(&near_box) && only_within.is_none_or(|(c, r)| point_segment_distance(c, a, b) <= r)
     };
     let pe: Vec<_> = p.edges().filter(|&(a, b)| keep(a, b, q)).collect();
     let qe: Vec<_> = q.edges().filter(|&(a, b)| keep(a, b, p)).collect();
     let mut best = f64::INFINITY;
     for &(a, b) in &pe {
         for &(c, d) in &qe {
-            if segments_cross(a, b, c, d) {
+            let near = segment_distance(a, b, c, d);
+            if near == 0.0 {
                 return 0.0;
             }
-            let near = point_segment(a, c, d)
-                .min(point_segment(b, c, d))
-                .min(point_segment(c, a, b))
-                .min(point_segment(d, a, b));
             best = best.min(near);
         }
     }

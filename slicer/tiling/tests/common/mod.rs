@@ -1,16 +1,11 @@
 //! Shared helpers: procedural shapes and the independent tiling checks.
 #![allow(dead_code)]
 use dualtile_geom::tolerance::GRID_MM;
-use dualtile_geom::{Point, Polygon, Region};
+use dualtile_geom::{Point, Polygon, Region, point_segment_distance};
 
 /// Points this close are the same point (far above f64 noise, far below the grid).
 const TOUCH_MM: f64 = 1e-6;
 
-fn segment_distance(p: Point, a: Point, b: Point) -> f64 {
-    let ab = b - a;
-    let t = if ab.length_squared() > 0.0 { ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
-    p.distance(a + ab * t)
-}
 use dualtile_tiling::{Shape, ShapeOptions, TileKind, Tiling};
 
 /// A star-shaped blob r(t) = R·(1 + Σ aᵢ·sin(kᵢt + pᵢ)): always simple,
@@ -102,7 +97,7 @@ pub fn check_tiling(tiling: &Tiling) -> Result<(), String> {
     for (_, hollow) in period.iter().filter(|(k, _)| *k == TileKind::Hollow) {
         for (a, b) in hollow.edges() {
             let mid = (a + b) * 0.5;
-            let d = solid_edges.iter().map(|&(p, q)| segment_distance(mid, p, q)).fold(f64::INFINITY, f64::min);
+            let d = solid_edges.iter().map(|&(p, q)| point_segment_distance(mid, p, q)).fold(f64::INFINITY, f64::min);
             if d > TOUCH_MM {
                 return Err(format!("a hollow edge at {mid} borders no solid tile ({d} mm away)"));
             }
