@@ -23,7 +23,7 @@ fn the_camel_dog_job_runs_end_to_end_and_streams_to_the_simulator() {
     let gcode = std::fs::read_to_string(out.path().join("print.gcode")).unwrap();
     // Every command of the file was acknowledged by the simulated firmware
     // through the Marlin protocol: the count it reports.
-    let commands = gcode.lines().map(|l| l.split(';').next().unwrap_or("").trim()).filter(|l| !l.is_empty()).count();
+    let commands = gcode.lines().filter_map(dualtile_gcode::command_text).count();
     assert!(stdout.contains(&format!("{commands} lines acknowledged")), "{commands} lines expected in:\n{stdout}");
     assert!(stdout.contains("sent with line numbers and checksums"), "{stdout}");
     for name in ["panel.stl", "tiling.json", "layers.png"] {

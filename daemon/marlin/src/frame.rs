@@ -37,13 +37,8 @@ pub fn worst_case_len(max_line: u32, command: &str) -> usize {
 /// nothing left. A `*` or a newline inside a command would break framing, so
 /// such text is refused by [`crate::job::PrintJob`] rather than sent.
 pub fn strip(raw: &str) -> Option<&str> {
-    let code = raw.split(';').next().unwrap_or("");
-    // Parenthesised comments are rare and only honoured by firmware built
-    // with PAREN_COMMENTS; a line that has one is cut before it, which keeps
-    // the command words that precede it and never sends the comment.
-    let code = code.split('(').next().unwrap_or("");
-    let code = code.trim();
-    (!code.is_empty()).then_some(code)
+    // The G-code reader's rule, so what is sent is what was read and checked.
+    dualtile_gcode::command_text(raw)
 }
 
 /// Why the firmware rejects a framed line; the text Marlin prints for each.

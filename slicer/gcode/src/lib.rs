@@ -7,5 +7,5 @@ pub mod writer;
 
 pub use estimate::{Estimate, estimate};
 pub use extent::{Extent, gcode_extent};
-pub use reader::{Command, Line, Param, ParseError, parse, parse_line};
+pub use reader::{Command, Line, Param, ParseError, command_text, parse, parse_line, split_comment};
 pub use writer::{Gcode, Thumbnail, WriteError, WriterOptions, write};

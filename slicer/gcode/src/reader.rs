@@ -120,16 +120,26 @@ pub fn parse(text: &str) -> Vec<Result<Line, (usize, ParseError)>> {
     text.lines().enumerate().map(|(i, l)| parse_line(l).map_err(|e| (i + 1, e))).collect()
 }
 
-fn split_comment(raw: &str) -> (&str, Option<&str>) {
-    if let Some(semi) = raw.find(';') {
-        return (&raw[..semi], Some(&raw[semi + 1..]));
+/// A line split into its command text and its comment: a `;` comment runs to the end of the line, a `(…)` comment
+/// to its `)`; whichever opens first wins, and anything after a `(…)` comment is dropped (Marlin honours those only
+/// when built with PAREN_COMMENTS, so nothing after one is sent or read). The one comment rule of every reader and
+/// sender of G-code here.
+pub fn split_comment(raw: &str) -> (&str, Option<&str>) {
+    match raw.find([';', '(']) {
+        Some(at) if raw[at..].starts_with(';') => (&raw[..at], Some(&raw[at + 1..])),
+        Some(open) => {
+            let inner = &raw[open + 1..];
+            (&raw[..open], Some(inner.find(')').map_or(inner, |close| &inner[..close])))
+        }
+        None => (raw, None),
     }
-    if let Some(open) = raw.find('(') {
-        let inner = &raw[open + 1..];
-        let inner = inner.find(')').map_or(inner, |close| &inner[..close]);
-        return (&raw[..open], Some(inner));
-    }
-    (raw, None)
+}
+
+/// What a printer is sent of a line: its command text without comments and surrounding white space, or `None`
+/// when nothing is left.
+pub fn command_text(raw: &str) -> Option<&str> {
+    let code = split_comment(raw).0.trim();
+    (!code.is_empty()).then_some(code)
 }
 
 struct Words<'a> {
@@ -160,6 +170,20 @@ impl<'a> Words<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_first_comment_to_open_ends_the_command() {
+        assert_eq!(split_comment("G1 X1 ; a (b)"), ("G1 X1 ", Some(" a (b)")));
+        assert_eq!(split_comment("G1 X1 (a; b) Y2"), ("G1 X1 ", Some("a; b")));
+        assert_eq!(split_comment("G1 X1 (open"), ("G1 X1 ", Some("open")));
+        assert_eq!(split_comment("G28"), ("G28", None));
+        assert_eq!(command_text("  G1 X10 ; move\r"), Some("G1 X10"));
+        assert_eq!(command_text("(only) "), None);
+        assert_eq!(command_text("; only"), None);
+        // What is sent is what the reader parses.
+        let line = parse_line("G1 X1 (c) ; d").unwrap();
+        assert_eq!(line.command.unwrap().get('X'), Some(1.0));
+    }
 
     #[test]
     fn moves_comments_and_checksums() {

@@ -86,7 +86,7 @@ fn plan(layers: usize) -> MovePlan {
 fn commands(text: &str) -> BTreeMap<String, BTreeSet<char>> {
     let mut seen: BTreeMap<String, BTreeSet<char>> = BTreeMap::new();
     for line in text.lines() {
-        let command = line.split(';').next().unwrap_or("").trim();
+        let command = dualtile_gcode::command_text(line).unwrap_or("");
         let mut words = command.split_whitespace();
         let Some(word) = words.next() else { continue };
         let params = seen.entry(word.to_ascii_uppercase()).or_default();
