@@ -62,6 +62,7 @@ pub const RESERVED_NAMES: &[&str] = &[
     "shell.png",
     "midsurface.json",
     "optimized_midsurface.json",
+    targets::OPTIMIZED_PANEL_STL,
     "fem.json",
     "fem.vtu",
     "stress.png",
@@ -177,7 +178,7 @@ pub fn run_mesh(
     };
     execute(spec, inputs, out_dir, control, stages, |spec, _, job, run| {
         let mut report = Report::empty(spec);
-        targets::make(spec, mesh, job, &mut report, run)?;
+        targets::make(spec, mesh, "", false, job, &mut report, run)?;
         Ok(report)
     })
 }

@@ -23,7 +23,22 @@ pub struct Report {
     pub shell: Option<ShellSummary>,
     #[serde(default)]
     pub fem: Option<FemSummary>,
+    /// The solid the machine stage sliced or rasterised.
+    #[serde(default)]
+    pub sliced: Option<SlicedPart>,
     pub stages: Vec<StageTime>,
+}
+
+/// What the machine stage was given: with `[fem] optimize`, the part the strength loop ended with, not the one the
+/// pattern stages designed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SlicedPart {
+    /// Its file among the artifacts (`panel.stl`, `optimized_panel.stl`, `shell.stl`; empty for a mesh given to
+    /// `run_mesh`).
+    pub mesh: String,
+    pub volume_cm3: f64,
+    /// Made by the `[fem] optimize` loop.
+    pub optimized: bool,
 }
 
 /// A shell made by the run (the full figures are in shell.json).
@@ -46,6 +61,9 @@ pub struct FemSummary {
     pub max_displacement_mm: f64,
     /// Solves made (1 without `optimize`).
     pub iterations: usize,
+    /// Volume of the solid of the last solve (mm³): with `optimize`, the optimised part's.
+    #[serde(default)]
+    pub volume_mm3: f64,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -115,6 +133,7 @@ impl Report {
             laser: None,
             shell: None,
             fem: None,
+            sliced: None,
             stages: Vec::new(),
         }
     }
@@ -168,6 +187,9 @@ impl Report {
                 if f.passes { "passes" } else { "FAILS" },
                 f.max_von_mises_mpa
             ));
+        }
+        if let Some(s) = self.sliced.as_ref().filter(|s| s.optimized) {
+            parts.push(format!("printed: the optimised part {} ({:.1} cm³)", s.mesh, s.volume_cm3));
         }
         if parts.is_empty() { format!("{} target done", self.target) } else { parts.join("; ") }
     }

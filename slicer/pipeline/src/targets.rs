@@ -59,12 +59,26 @@ pub fn panel(
     run: &mut Tracker<'_>,
 ) -> Result<Report, PipelineError> {
     let (panel, mut report) = panel_only(spec, inputs, job, run)?;
-    if spec.fem.is_some() {
-        fem(spec, &panel.mid_surface(), job, &mut report, run)?;
+    let checked = if spec.fem.is_some() { fem(spec, &panel.mid_surface(), job, &mut report, run)? } else { None };
+    match checked.filter(|_| spec.fem.as_ref().is_some_and(|f| f.optimize)) {
+        // What the strength loop chose is what is printed: the panel with its top raised to the final thickness.
+        Some(outcome) => {
+            let mesh = panel.thickened(&outcome.thickness_mm).map_err(|message| PipelineError::Stage {
+                stage: Stage::Fem,
+                message: format!("the optimised panel: {message}"),
+            })?;
+            write_stage_files(Stage::Fem, job, &mut report, |dir| {
+                std::fs::write(dir.join(OPTIMIZED_PANEL_STL), mesh.to_binary_stl())
+            })?;
+            make(spec, &mesh, OPTIMIZED_PANEL_STL, true, job, &mut report, run)?;
+        }
+        None => make(spec, &panel.mesh, "panel.stl", false, job, &mut report, run)?,
     }
-    make(spec, &panel.mesh, job, &mut report, run)?;
     Ok(report)
 }
+
+/// The panel the `[fem] optimize` loop thickened, as printed (`panel.stl` stays the panel as designed).
+pub const OPTIMIZED_PANEL_STL: &str = "optimized_panel.stl";
 
 /// The panel's first stages: tiling, connectors and the flat panel with its files, without the strength check or
 /// the machine stage (what a preview shows).
@@ -176,14 +190,13 @@ pub fn shell(
         options.cut.edge_mm = edge;
     }
     options.cancel = run.cancel();
-    let made = match (&spec.target.primitive, &spec.target.model) {
+    let surface = match (&spec.target.primitive, &spec.target.model) {
         (Some(p), _) => {
             let text = p.text().map_err(|m| input("target.primitive", m))?;
             let primitive =
                 dualtile_shell::Primitive::parse(&text).map_err(|e| input("target.primitive", e.to_string()))?;
-            let surface = primitive.surface(options.cut.edge_mm);
             run.at(0.1);
-            dualtile_shell::make_shell(&surface, &tiling, &options)
+            Surface::Primitive(primitive.surface(options.cut.edge_mm))
         }
         (None, Some(name)) => {
             // An uploaded model: repaired, flattened (ARAP, seam at the bottom), then cut like a primitive.
@@ -193,17 +206,41 @@ pub fn shell(
             let surface = dualtile_shell::map_model(&mesh, Some(repair), &param, options.wall_mm).map_err(model)?;
             run.check()?;
             run.at(0.4);
-            dualtile_shell::make_model_shell(&surface, &tiling, &options)
+            Surface::Model(Box::new(surface))
         }
         (None, None) => return Err(input("target", "a shell needs `model` or `primitive`".into())),
-    }
-    .map_err(|e| match e {
-        dualtile_shell::ShellError::Cancelled => PipelineError::Cancelled(Stage::Shell),
-        e @ (dualtile_shell::ShellError::Options(_) | dualtile_shell::ShellError::Placement(_)) => {
-            input("options.shell", e.to_string())
+    };
+    let optimize = spec.fem.as_ref().filter(|f| f.optimize);
+    let made = if let Some(f) = optimize {
+        // The strength loop on the shell itself, so it can widen connectors before it thickens the wall; what it
+        // ends with is the shell written and sliced.
+        let fem = FemInput::new(spec, f, job, run)?;
+        run.begin(Stage::Fem)?;
+        let optimized = match &surface {
+            Surface::Primitive(s) => {
+                dualtile_shell::optimize_shell(s, &tiling, &options, &fem.case, &fem.elastic, &fem.options)
+            }
+            Surface::Model(m) => {
+                dualtile_shell::optimize_model_shell(m, &tiling, &options, &fem.case, &fem.elastic, &fem.options)
+            }
         }
-        e => PipelineError::Stage { stage: Stage::Shell, message: e.to_string() },
-    })?;
+        .map_err(|e| match e {
+            dualtile_shell::OptimizeError::Shell(e) => shell_error(e),
+            dualtile_shell::OptimizeError::Fem(e) => fem_error(e),
+        })?;
+        run.check()?;
+        write_stage_files(Stage::Fem, job, &mut report, |dir| {
+            dualtile_fem::stage::write(dir, &optimized.outcome, None, &fem.options.render)
+        })?;
+        report.fem = Some(fem_summary(&optimized.outcome));
+        optimized.shell
+    } else {
+        match &surface {
+            Surface::Primitive(s) => dualtile_shell::make_shell(s, &tiling, &options),
+            Surface::Model(m) => dualtile_shell::make_model_shell(m, &tiling, &options),
+        }
+        .map_err(shell_error)?
+    };
     run.check()?;
     write_stage_files(Stage::Shell, job, &mut report, |dir| made.write(dir, options.render_px))?;
     let r = &made.report;
@@ -214,58 +251,103 @@ pub fn shell(
         size_mm: r.size_mm,
         min_wall_mm: r.min_wall_mm,
     });
-    if spec.fem.is_some() {
+    if spec.fem.is_some() && optimize.is_none() {
         fem(spec, &made.midsurface(), job, &mut report, run)?;
     }
     if spec.print {
-        make(spec, &made.mesh, job, &mut report, run)?;
+        make(spec, &made.mesh, "shell.stl", optimize.is_some(), job, &mut report, run)?;
     }
     Ok(report)
 }
 
-/// The `[fem]` check of a part's mid-surface: fem.json, fem.vtu, stress.png (and with `optimize` the thickened
-/// optimized_midsurface.json), and the safety factor in the report.
-fn fem(
-    spec: &DesignSpec,
-    mid: &dualtile_fem::MidSurface,
-    job: &Resolved<'_>,
-    report: &mut Report,
-    run: &mut Tracker<'_>,
-) -> Result<(), PipelineError> {
+/// What a shell is cut from: a primitive's surface, or an uploaded model with its flattening.
+enum Surface {
+    Primitive(dualtile_shell::MappedSurface),
+    Model(Box<dualtile_shell::ModelSurface>),
+}
+
+fn shell_error(e: dualtile_shell::ShellError) -> PipelineError {
+    match e {
+        dualtile_shell::ShellError::Cancelled => PipelineError::Cancelled(Stage::Shell),
+        e @ (dualtile_shell::ShellError::Options(_) | dualtile_shell::ShellError::Placement(_)) => {
+            input_error(Stage::Shell)("options.shell", e.to_string())
+        }
+        e => PipelineError::Stage { stage: Stage::Shell, message: e.to_string() },
+    }
+}
+
+fn fem_error(e: dualtile_fem::StageError) -> PipelineError {
     use dualtile_fem::enhance::EnhanceError;
     use dualtile_fem::{FemError, StageError};
-    let Some(f) = &spec.fem else { return Ok(()) };
-    run.begin(Stage::Fem)?;
-    let input = input_error(Stage::Fem);
-    let elastic = dualtile_fem::Elastic::from_material(&spec.material, &job.material.profile)
-        .map_err(|e| input("material", e.to_string()))?;
-    let case = dualtile_fem::LoadCase::parse(&f.fix, &f.load).map_err(|e| input("fem", e.to_string()))?;
-    let mut options = dualtile_fem::StageOptions::default();
-    options.optimize = f.optimize;
-    options.enhance.fem.required_safety_factor = f.safety_factor.unwrap_or(1.0);
-    options.enhance.fem.cancel = run.cancel();
-    let outcome = dualtile_fem::stage::run(mid, &case, &elastic, &options).map_err(|e| match e {
+    match e {
         StageError::Fem(FemError::Cancelled)
         | StageError::Enhance(EnhanceError::Fem { source: FemError::Cancelled, .. }) => {
             PipelineError::Cancelled(Stage::Fem)
         }
-        e if e.is_user_error() => input("fem", e.to_string()),
+        e if e.is_user_error() => input_error(Stage::Fem)("fem", e.to_string()),
         e => PipelineError::Stage { stage: Stage::Fem, message: e.to_string() },
-    })?;
-    run.check()?;
-    write_stage_files(Stage::Fem, job, report, |dir| {
-        dualtile_fem::stage::write(dir, &outcome, f.optimize.then_some(mid), &options.render)
-    })?;
+    }
+}
+
+/// What the FEM stage needs from a job's `[fem]` table: the material as elastic, the load case, and its options.
+struct FemInput {
+    elastic: dualtile_fem::Elastic,
+    case: dualtile_fem::LoadCase,
+    options: dualtile_fem::StageOptions,
+}
+
+impl FemInput {
+    fn new(
+        spec: &DesignSpec,
+        f: &crate::spec::FemSpec,
+        job: &Resolved<'_>,
+        run: &Tracker<'_>,
+    ) -> Result<Self, PipelineError> {
+        let input = input_error(Stage::Fem);
+        let elastic = dualtile_fem::Elastic::from_material(&spec.material, &job.material.profile)
+            .map_err(|e| input("material", e.to_string()))?;
+        let case = dualtile_fem::LoadCase::parse(&f.fix, &f.load).map_err(|e| input("fem", e.to_string()))?;
+        let mut options = dualtile_fem::StageOptions::default();
+        options.optimize = f.optimize;
+        options.enhance.fem.required_safety_factor = f.safety_factor.unwrap_or(1.0);
+        options.enhance.fem.cancel = run.cancel();
+        Ok(Self { elastic, case, options })
+    }
+}
+
+fn fem_summary(outcome: &dualtile_fem::stage::StageOutcome) -> crate::report::FemSummary {
     let r = &outcome.json.report;
-    report.fem = Some(crate::report::FemSummary {
+    crate::report::FemSummary {
         safety_factor: r.safety_factor,
         required_safety_factor: r.required_safety_factor,
         passes: r.passes,
         max_von_mises_mpa: r.max_von_mises_mpa,
         max_displacement_mm: r.max_displacement_mm,
         iterations: outcome.json.iterations.len(),
-    });
-    Ok(())
+        volume_mm3: r.volume_mm3,
+    }
+}
+
+/// The `[fem]` check of a part's mid-surface: fem.json, fem.vtu, stress.png (and with `optimize` the thickened
+/// optimized_midsurface.json), and the safety factor in the report. Returns the outcome (`None` without `[fem]`),
+/// whose thickness the caller builds the optimised part from.
+fn fem(
+    spec: &DesignSpec,
+    mid: &dualtile_fem::MidSurface,
+    job: &Resolved<'_>,
+    report: &mut Report,
+    run: &mut Tracker<'_>,
+) -> Result<Option<dualtile_fem::stage::StageOutcome>, PipelineError> {
+    let Some(f) = &spec.fem else { return Ok(None) };
+    run.begin(Stage::Fem)?;
+    let fem = FemInput::new(spec, f, job, run)?;
+    let outcome = dualtile_fem::stage::run(mid, &fem.case, &fem.elastic, &fem.options).map_err(fem_error)?;
+    run.check()?;
+    write_stage_files(Stage::Fem, job, report, |dir| {
+        dualtile_fem::stage::write(dir, &outcome, f.optimize.then_some(mid), &fem.options.render)
+    })?;
+    report.fem = Some(fem_summary(&outcome));
+    Ok(Some(outcome))
 }
 
 /// `laser`: the tiling, then the one-piece sheet of `target.size_mm` (default 300 × 200 mm) with its bridges and
@@ -332,14 +414,20 @@ pub fn make_sheet(
 }
 
 /// The stage of the machine the job is for, on a finished mesh: FDM slicing
-/// and G-code, or SLA layers and archive.
+/// and G-code, or SLA layers and archive. `file` names the mesh among the
+/// artifacts, `optimized` says whether the strength loop made it; both go
+/// into the report's `sliced`.
 pub(crate) fn make(
     spec: &DesignSpec,
     mesh: &dualtile_mesh::Mesh,
+    file: &str,
+    optimized: bool,
     job: &Resolved<'_>,
     report: &mut Report,
     run: &mut Tracker<'_>,
 ) -> Result<(), PipelineError> {
+    report.sliced =
+        Some(crate::report::SlicedPart { mesh: file.to_owned(), volume_cm3: mesh.volume() / 1000.0, optimized });
     match (&job.printer.profile, &job.material.profile) {
         (Printer::Fdm(p), Material::Filament(f)) => {
             let (summary, names) = stages::fdm(mesh, p, f, &job.options.slice, job.out, run)?;

@@ -117,3 +117,56 @@ fn a_shell_job_on_an_uploaded_model_writes_one_closed_body_with_a_tunnel_per_ext
     assert_eq!(body.genus, shell.tiles_cut as i64 - 1, "{body:?} {shell:?}");
     assert!(report.fem.is_none(), "no [fem] table, no strength check");
 }
+
+const PANEL: &str = r#"
+kind = "design"
+name = "camel dog panel, strengthened"
+shapes = ["camel", "dog"]
+profile = "prusa-mk3s"
+material = "pla"
+print = true
+[target]
+kind = "panel"
+size_mm = [60.0, 40.0]
+tiles = 6
+[options.tiling]
+rule = "flip1"
+[fem]
+fix = ["x<=3"]
+load = ["force=0,0,-4@x>=57"]
+safety_factor = 40.0
+optimize = true
+"#;
+
+/// `[fem] optimize` once reported the thickened part's safety factor and then sliced the panel as designed.
+#[test]
+#[ignore = "a panel through the [fem] optimize loop and the FDM slicer (release mode in CI)"]
+fn with_optimize_the_part_the_strength_loop_chose_is_what_gets_sliced() {
+    let profiles = ProfileSet::builtin().unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let inputs = Inputs { files: out.path(), profiles: &profiles };
+    let report =
+        dualtile_pipeline::run(&design(PANEL), &inputs, out.path(), Control::new(&|_| {}, &Cancel::never())).unwrap();
+    let fem = report.fem.as_ref().unwrap();
+    assert!(fem.iterations > 1, "the loop should have thickened the panel: {fem:?}");
+    let sliced = report.sliced.as_ref().unwrap();
+    assert!(sliced.optimized && sliced.mesh == "optimized_panel.stl", "{sliced:?}");
+    assert!(report.artifacts.iter().any(|a| a == "optimized_panel.stl"), "{:?}", report.artifacts);
+    let volume = |name: &str| dualtile_mesh::Mesh::read(&out.path().join(name)).unwrap().volume();
+    let (designed, optimized) = (volume("panel.stl"), volume("optimized_panel.stl"));
+    // The sliced solid is the one the FEM analysed last (the same prisms over the mid-surface), not the design.
+    assert!((sliced.volume_cm3 * 1000.0 - optimized).abs() <= 1e-9 * optimized, "{sliced:?} vs {optimized} mm³");
+    assert!(
+        (optimized - fem.volume_mm3).abs() <= 1e-3 * fem.volume_mm3,
+        "sliced {optimized} vs FEM {} mm³",
+        fem.volume_mm3
+    );
+    assert!(optimized > 1.05 * designed, "optimised {optimized} mm³, designed {designed} mm³");
+    // And the G-code is of it: the slicer saw the thickened top.
+    let print = report.print.as_ref().unwrap();
+    let mesh = dualtile_mesh::Mesh::read(&out.path().join("optimized_panel.stl")).unwrap();
+    let top = mesh.vertices.iter().map(|v| v.z).fold(0.0, f64::max);
+    assert!(top > 1.2 + 0.1, "the panel's thickest point {top} mm");
+    assert!((print.size_mm[2] - top).abs() < 0.25, "printed height {} vs part {top}", print.size_mm[2]);
+    assert!(report.one_line().contains("the optimised part optimized_panel.stl"), "{}", report.one_line());
+}
