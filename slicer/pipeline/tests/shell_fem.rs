@@ -133,7 +133,7 @@ tiles = 6
 rule = "flip1"
 [fem]
 fix = ["x<=3"]
-load = ["force=0,0,-4@x>=57"]
+load = ["force=0,0,-4@x>=45"]
 safety_factor = 40.0
 optimize = true
 "#;
@@ -155,7 +155,10 @@ fn with_optimize_the_part_the_strength_loop_chose_is_what_gets_sliced() {
     let volume = |name: &str| dualtile_mesh::Mesh::read(&out.path().join(name)).unwrap().volume();
     let (designed, optimized) = (volume("panel.stl"), volume("optimized_panel.stl"));
     // The sliced solid is the one the FEM analysed last (the same prisms over the mid-surface), not the design.
-    assert!((sliced.volume_cm3 * 1000.0 - optimized).abs() <= 1e-9 * optimized, "{sliced:?} vs {optimized} mm³");
+    assert!(
+        (sliced.volume_cm3 * 1000.0 - optimized).abs() <= 1e-5 * optimized, // STL stores f32
+        "{sliced:?} vs {optimized} mm³"
+    );
     assert!(
         (optimized - fem.volume_mm3).abs() <= 1e-3 * fem.volume_mm3,
         "sliced {optimized} vs FEM {} mm³",
