@@ -109,3 +109,39 @@ fn a_bad_seam_direction_and_a_torus_are_user_errors() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("torus.obj") && err.contains("genus 1"), "{err}");
 }
+
+/// Like `panel` and `laser`, `shell` takes two shapes instead of a tiling.json: it tiles them with the balanced
+/// search, keeps the tiling it used beside the shell (so the run can be repeated with --tiling), and refuses to be
+/// given neither or both.
+#[test]
+fn a_shell_can_start_from_two_shapes_and_keeps_the_tiling_it_used() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("sphere");
+    let out_arg = out.display().to_string();
+    let common = ["shell", "--primitive", "sphere:80", "--profile", "prusa-mk3s", "--tiles", "20", "--edge", "4"];
+    let mut args = common.to_vec();
+    args.extend(["--primary", "bird", "--secondary", "fish", "--out", &out_arg]);
+    let o = dualtile(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let written = dualtile_tiling::Tiling::read(&out.join("tiling.json")).expect("the tiling used is kept");
+    assert_eq!((written.primary.as_str(), written.secondary.as_str()), ("bird", "fish"));
+    let json: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("shell.json")).unwrap()).unwrap();
+    assert!(json["tiles_cut"].as_i64().unwrap() >= 5, "{json}");
+    let body = dualtile_shell::body_report(&Mesh::read(&out.join("shell.stl")).unwrap());
+    assert!(body.is_one_closed_outward_body(), "{body:?}");
+
+    let tiling = tiling();
+    for (extra, says) in [
+        (vec![], "--tiling"),
+        (vec!["--tiling", tiling.as_str(), "--primary", "bird", "--secondary", "fish"], "cannot be used with"),
+        (vec!["--primary", "bird"], "--secondary"),
+    ] {
+        let mut args = common.to_vec();
+        args.extend(extra);
+        args.extend(["--out", &out_arg]);
+        let o = dualtile(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(says), "{args:?}: {err}");
+    }
+}

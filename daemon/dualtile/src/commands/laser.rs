@@ -5,21 +5,13 @@ use clap::Args;
 use dualtile_laser::{BorderIslands, LaserError, LaserJob, LaserOptions, scale_for_tiles};
 use dualtile_pattern::DEFAULT_SOLID_TILES;
 use dualtile_profiles::Material;
-use dualtile_tiling::{SearchOptions, ShapeOptions, Tiling, library, tile};
 
 use crate::failure::Failure;
 
 #[derive(Debug, Args)]
 pub struct LaserArgs {
-    /// The solid shape (a file or a library name); with --secondary instead of --tiling.
-    #[arg(long, requires = "secondary", conflicts_with = "tiling")]
-    pub primary: Option<String>,
-    /// The hollow shape.
-    #[arg(long, requires = "primary")]
-    pub secondary: Option<String>,
-    /// A tiling.json from `dualtile tile`.
-    #[arg(long, required_unless_present = "primary")]
-    pub tiling: Option<PathBuf>,
+    #[command(flatten)]
+    pub source: super::tiling_source::TilingSource,
     /// Sheet size in mm, WIDTHxHEIGHT.
     #[arg(long, value_parser = parse_size, default_value = "300x200")]
     pub sheet: [f64; 2],
@@ -73,18 +65,7 @@ pub fn run(args: &LaserArgs) -> Result<(), Failure> {
             material.profile.kind()
         )));
     };
-    let tiling = match (&args.tiling, &args.primary, &args.secondary) {
-        (Some(path), _, _) => Tiling::read(path).map_err(Failure::user)?,
-        (None, Some(p), Some(s)) => {
-            let shape = |spec: &str| library::resolve(spec, &ShapeOptions::default()).map_err(Failure::user);
-            let (s1, s2) = (shape(p)?, shape(s)?);
-            let options = SearchOptions::default();
-            let found = tile(&s1, &s2, 1, &options).map_err(Failure::user)?;
-            let best = found.first().ok_or_else(|| Failure::user("no valid tiling for these shapes"))?;
-            Tiling::from_candidate(best, &s1.name, &s2.name, best.coupled.lambda)
-        }
-        _ => return Err(Failure::user("give --tiling, or --primary and --secondary")),
-    };
+    let tiling = args.source.load(None)?;
     let scale = if let Some(scale) = args.scale {
         scale
     } else {

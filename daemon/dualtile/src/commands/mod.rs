@@ -13,6 +13,7 @@ pub mod slice;
 mod slice_sla;
 pub mod stream;
 pub mod tile;
+mod tiling_source;
 
 use crate::cli::Command;
 use crate::failure::Failure;

@@ -5,7 +5,6 @@ use dualtile_pattern::{
     BorderIslands, DEFAULT_SOLID_TILES, MAX_TILES, Outline, PanelError, PanelOptions, PatternError, PatternOptions,
     fabricate, panel, scale_for_tiles,
 };
-use dualtile_tiling::{SearchOptions, ShapeOptions, Tiling, library, tile};
 
 use crate::failure::Failure;
 
@@ -33,15 +32,8 @@ fn parse_size(text: &str) -> Result<Size, String> {
 
 #[derive(Debug, clap::Args)]
 pub struct PanelArgs {
-    /// A tiling.json written by `dualtile tile`.
-    #[arg(long, conflicts_with_all = ["primary", "secondary"], required_unless_present = "primary")]
-    pub tiling: Option<PathBuf>,
-    /// Instead of --tiling: the solid shape (file or library name), tiled as `dualtile tile` does.
-    #[arg(long, requires = "secondary")]
-    pub primary: Option<String>,
-    /// Instead of --tiling: the hollow shape.
-    #[arg(long, requires = "primary")]
-    pub secondary: Option<String>,
+    #[command(flatten)]
+    pub source: super::tiling_source::TilingSource,
     /// Printer profile: sets the connector width and the default thickness.
     #[arg(long)]
     pub profile: String,
@@ -90,22 +82,6 @@ pub(crate) fn tile_count(text: &str) -> Result<usize, String> {
     }
 }
 
-fn tiling(args: &PanelArgs) -> Result<Tiling, Failure> {
-    if let Some(path) = &args.tiling {
-        return Tiling::read(path).map_err(|e| Failure::user(format!("--tiling {}: {e}", path.display())));
-    }
-    let (Some(primary), Some(secondary)) = (&args.primary, &args.secondary) else {
-        return Err(Failure::user("give --tiling, or --primary and --secondary"));
-    };
-    let shape = |spec: &str| library::resolve(spec, &ShapeOptions::default()).map_err(Failure::user);
-    let (s1, s2) = (shape(primary)?, shape(secondary)?);
-    let options = SearchOptions::default();
-    let best = tile(&s1, &s2, 1, &options).map_err(Failure::user)?;
-    let tiling = Tiling::from_candidate(&best[0], &s1.name, &s2.name, best[0].coupled.lambda);
-    tiling.write(&args.out).map_err(|e| Failure::user(format!("{}: cannot write: {e}", args.out.display())))?;
-    Ok(tiling)
-}
-
 pub fn run(args: &PanelArgs) -> Result<(), Failure> {
     let set = super::profiles::load(args.profiles_dir.as_deref())?;
     let printer = &set.printer(&args.profile).map_err(Failure::user)?.profile;
@@ -113,7 +89,7 @@ pub fn run(args: &PanelArgs) -> Result<(), Failure> {
         Some(name) => Some(&set.material(name).map_err(Failure::user)?.profile),
         None => None,
     };
-    let tiling = tiling(args)?;
+    let tiling = args.source.load(Some(&args.out))?;
     let outline = match args.outline {
         OutlineArg::Rect => Outline::Rect,
         OutlineArg::Circle => Outline::Circle,

@@ -5,16 +5,14 @@ use clap::Args;
 use dualtile_shell::{
     Primitive, Scale, ShellOptions, load_model, make_model_shell, make_shell, map_model, parse_seam_direction,
 };
-use dualtile_tiling::Tiling;
 
 use crate::failure::Failure;
 
 #[derive(Debug, Args)]
 #[command(group(clap::ArgGroup::new("surface").required(true).args(["model", "primitive"])))]
 pub struct ShellArgs {
-    /// The tiling (tiling.json from `dualtile tile`).
-    #[arg(long)]
-    pub tiling: PathBuf,
+    #[command(flatten)]
+    pub source: super::tiling_source::TilingSource,
     /// A model to texture: .obj, .stl or .3mf.
     #[arg(long)]
     pub model: Option<PathBuf>,
@@ -55,7 +53,7 @@ pub fn run(args: &ShellArgs) -> Result<(), Failure> {
     let set = super::profiles::load(args.profiles_dir.as_deref())?;
     let printer = &set.printer(&args.profile).map_err(Failure::user)?.profile;
     let fabrication = printer.fabrication();
-    let tiling = Tiling::read(&args.tiling).map_err(Failure::user)?;
+    let tiling = args.source.load(Some(&args.out))?;
     let mut options = ShellOptions::default();
     options.wall_mm = args.wall.unwrap_or(fabrication.wall_thickness_mm);
     options.connector_width_mm = fabrication.connector_width_mm;
