@@ -17,15 +17,29 @@ impl Extent {
     }
 }
 
+/// Whether `line` is a slicer's mark that a layer starts: `;LAYER_CHANGE`
+/// (PrusaSlicer, SuperSlicer, OrcaSlicer and our writer) or `;LAYER:n` (Cura).
+fn is_layer_mark(line: &str) -> bool {
+    let line = line.trim_start();
+    line.starts_with(";LAYER_CHANGE") || line.starts_with(";LAYER:")
+}
+
 /// The extent of `text`'s extruding moves, or `None` if nothing extrudes.
 /// Follows G90/G91 (absolute/relative axes), M82/M83 (extruder) and G92;
 /// unreadable lines are skipped (the printer driver refuses them later).
+///
+/// In a file with layer marks only the extrusion from the first layer on
+/// counts: before it runs the printer's own start G-code, whose intro line is
+/// drawn outside the nominal bed on purpose (a Prusa MK3S's at Y = -3 mm), and
+/// which the printer's profile vouches for.
 pub fn gcode_extent(text: &str) -> Option<Extent> {
     let mut pos = [0.0_f64; 3];
     let mut e = 0.0_f64;
     let (mut relative, mut relative_e) = (false, false);
     let mut extent: Option<Extent> = None;
+    let mut counting = !text.lines().any(is_layer_mark);
     for line in text.lines() {
+        counting |= is_layer_mark(line);
         let Ok(line) = crate::parse_line(line) else { continue };
         let Some(c) = line.command else { continue };
         if c.letter == 'G' && c.subcode.is_none() {
@@ -42,7 +56,7 @@ pub fn gcode_extent(text: &str) -> Option<Extent> {
                         e = if relative_e { e + v } else { v };
                         grows
                     });
-                    if extrudes && from != pos {
+                    if counting && extrudes && from != pos {
                         let ext = extent.get_or_insert(Extent { min_mm: pos, max_mm: pos });
                         for p in [from, pos] {
                             for (i, v) in p.into_iter().enumerate() {
@@ -104,5 +118,20 @@ mod tests {
         assert!(!ext.fits([50.0, 210.0, 210.0], 1.0));
         assert_eq!(gcode_extent("G28\nG1 X10 Y10\nM104 S0\n"), None);
         assert_eq!(gcode_extent("garbage ### \u{0}\nG1 X1 E1\n").map(|e| e.max_mm[0]), Some(1.0));
+    }
+
+    #[test]
+    fn the_start_gcode_before_the_first_layer_does_not_count() {
+        // A Prusa-style intro line at Y = -3 before the first layer, then the part.
+        let start = "G28 W\nG1 Z0.2\nG1 Y-3.0\nG92 E0\nG1 X60 E9\nG1 X100 E12.5\nG92 E0\n";
+        let part = "G1 X50 Y50 Z0.2\nG1 X150 Y50 E3\nG1 X150 Y80 E4\n";
+        for mark in [";LAYER_CHANGE\n;Z:0.2\n", ";LAYER:0\n"] {
+            let ext = gcode_extent(&format!("{start}{mark}{part}")).unwrap();
+            assert_eq!((ext.min_mm, ext.max_mm), ([50.0, 50.0, 0.2], [150.0, 80.0, 0.2]), "{mark}");
+        }
+        // Without layer marks every extruding move counts, the intro line too.
+        let ext = gcode_extent(&format!("{start}{part}")).unwrap();
+        assert_eq!((ext.min_mm[0], ext.min_mm[1]), (0.0, -3.0));
+        assert!(!ext.fits([250.0, 210.0, 210.0], 1.0));
     }
 }
