@@ -36,10 +36,14 @@ pub fn gcode_extent(text: &str) -> Option<Extent> {
     let mut pos = [0.0_f64; 3];
     let mut e = 0.0_f64;
     let (mut relative, mut relative_e) = (false, false);
-    let mut extent: Option<Extent> = None;
-    let mut counting = !text.lines().any(is_layer_mark);
+    // One pass: the extent before the first layer mark and from it on; the
+    // latter wins once a mark has been seen.
+    let mut before_layers: Option<Extent> = None;
+    let mut from_layers: Option<Extent> = None;
+    let mut layered = false;
     for line in text.lines() {
-        counting |= is_layer_mark(line);
+        layered |= is_layer_mark(line);
+        let extent = if layered { &mut from_layers } else { &mut before_layers };
         let Ok(line) = crate::parse_line(line) else { continue };
         let Some(c) = line.command else { continue };
         if c.letter == 'G' && c.subcode.is_none() {
@@ -56,7 +60,7 @@ pub fn gcode_extent(text: &str) -> Option<Extent> {
                         e = if relative_e { e + v } else { v };
                         grows
                     });
-                    if counting && extrudes && from != pos {
+                    if extrudes && from != pos {
                         let ext = extent.get_or_insert(Extent { min_mm: pos, max_mm: pos });
                         for p in [from, pos] {
                             for (i, v) in p.into_iter().enumerate() {
@@ -96,7 +100,7 @@ pub fn gcode_extent(text: &str) -> Option<Extent> {
             relative_e = true;
         }
     }
-    extent
+    if layered { from_layers } else { before_layers }
 }
 
 #[cfg(test)]
