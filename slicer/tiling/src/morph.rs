@@ -416,6 +416,16 @@ pub fn morph(
         })
     };
 
+    // The deformations of both shapes onto a coupled pair and its energy;
+    // S2's ICP starts from `s2_start`, S1 is fitted afresh.
+    let coupled = |arcs: [Vec<Point>; 4], t1: Polygon, t2: Polygon, s2_start: &Polygon, w: [f64; 4]| -> Coupled {
+        let s1_fit = similarity_fit(&s1_points, t1.points());
+        let (solid, s1_aligned) = deformation(&t1, &s1.outline.transformed(s1_fit), &Tar::of(&t1, n), &tar_s1, 0);
+        let (hollow, s2_aligned) = deformation(&t2, s2_start, &Tar::of(&t2, n), &tar_s2, options.icp_steps);
+        let energy = options.lambda * solid.f() + (1.0 - options.lambda) * hollow.f();
+        Coupled { arcs, t1, t2, solid, hollow, energy, lambda: options.lambda, weights: w, s2_aligned, s1_aligned }
+    };
+
     let evaluate = |w: [f64; 4]| -> Option<Coupled> {
         let mut alignment = corr.alignment;
         let mut result = None;
@@ -429,48 +439,17 @@ pub fn morph(
             result = Some((arcs, t1, t2));
         }
         let (arcs, t1, t2) = result?;
-        let s1_fit = similarity_fit(&s1_points, t1.points());
         let (_, along, s2_aligned) = s2_arcs(alignment);
-        let s2_fit = similarity_fit(&along, t2.points());
-        let s2_aligned = s2_aligned.transformed(s2_fit);
-        let (solid, s1_aligned) = deformation(&t1, &s1.outline.transformed(s1_fit), &Tar::of(&t1, n), &tar_s1, 0);
-        let (hollow, s2_aligned) = deformation(&t2, &s2_aligned, &Tar::of(&t2, n), &tar_s2, options.icp_steps);
-        let energy = options.lambda * solid.f() + (1.0 - options.lambda) * hollow.f();
-        Some(Coupled {
-            arcs,
-            t1,
-            t2,
-            solid,
-            hollow,
-            energy,
-            lambda: options.lambda,
-            weights: w,
-            s2_aligned,
-            s1_aligned,
-        })
+        let s2_start = s2_aligned.transformed(similarity_fit(&along, t2.points()));
+        Some(coupled(arcs, t1, t2, &s2_start, w))
     };
 
     // One coupled pair from finished arcs; S2's alignment starts from the
     // one `from` was measured with, carried along T2's point correspondence.
     let evaluate_arcs = |arcs: [Vec<Point>; 4], from: &Coupled, w: [f64; 4]| -> Option<Coupled> {
         let (t1, t2) = layout.couple(&arcs).ok()?;
-        let s1_fit = similarity_fit(&s1_points, t1.points());
-        let (solid, s1_aligned) = deformation(&t1, &s1.outline.transformed(s1_fit), &Tar::of(&t1, n), &tar_s1, 0);
         let guess = from.s2_aligned.transformed(similarity_fit(from.t2.points(), t2.points()));
-        let (hollow, s2_aligned) = deformation(&t2, &guess, &Tar::of(&t2, n), &tar_s2, options.icp_steps);
-        let energy = options.lambda * solid.f() + (1.0 - options.lambda) * hollow.f();
-        Some(Coupled {
-            arcs,
-            t1,
-            t2,
-            solid,
-            hollow,
-            energy,
-            lambda: options.lambda,
-            weights: w,
-            s2_aligned,
-            s1_aligned,
-        })
+        Some(coupled(arcs, t1, t2, &guess, w))
     };
     let better = |c: &Option<Coupled>, best: &Option<Coupled>| match (c, best) {
         (Some(c), Some(b)) => c.energy < b.energy,
