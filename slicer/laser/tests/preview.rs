@@ -5,7 +5,7 @@ mod common;
 
 use dualtile_laser::LaserOptions;
 use dualtile_tiling::TileKind;
-use dualtile_tiling::tones::palette_census;
+use dualtile_tiling::tones::png_palette_census;
 
 #[test]
 fn the_preview_draws_every_tile_on_its_piece_in_two_tones() {
@@ -22,22 +22,13 @@ fn the_preview_draws_every_tile_on_its_piece_in_two_tones() {
         assert!(same, "{kind:?} tile at {c} is not drawn");
     }
     let png = job.preview_png().unwrap();
-    let pixmap = tiny_skia::Pixmap::decode_png(&png).unwrap();
-    let pixels: Vec<[u8; 3]> = pixmap
-        .pixels()
-        .iter()
-        .map(|p| {
-            let c = p.demultiply();
-            [c.red(), c.green(), c.blue()]
-        })
-        .collect();
-    let census = palette_census(pixels);
+    let (width, height, census) = png_palette_census(&png).expect("the preview is a PNG");
     let share = |name: &str| census.iter().find(|(n, _)| *n == name).unwrap().1;
     for tone in ["solid tone 0", "solid tone 1", "hollow tone 0", "hollow tone 1"] {
         assert!(share(tone) > 0.03, "{tone} covers only {:.3}: {census:?}", share(tone));
     }
     assert!(share("outline") > 0.005, "the cuts are outlined: {census:?}");
-    let mut text = format!("preview.png: {}×{}\n", pixmap.width(), pixmap.height());
+    let mut text = format!("preview.png: {width}×{height}\n");
     for (colour, s) in &census {
         writeln!(text, "  {colour}: {:.1}%", 100.0 * s).unwrap();
     }

@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 
 use dualtile_geom::{Point, Polygon};
 use dualtile_pattern::{Outline, PanelOptions, PatternOptions, fabricate, panel};
-use dualtile_tiling::tones::palette_census;
+use dualtile_tiling::tones::png_palette_census;
 use dualtile_tiling::{TileKind, Tiling};
 
 /// camel/dog as `dualtile tile --lambda auto` found it (the tiling crate's golden input).
@@ -16,17 +16,9 @@ fn camel_dog() -> Tiling {
 }
 
 fn summary(name: &str, png: &[u8]) -> String {
-    let pixmap = tiny_skia::Pixmap::decode_png(png).unwrap();
-    let pixels: Vec<[u8; 3]> = pixmap
-        .pixels()
-        .iter()
-        .map(|p| {
-            let c = p.demultiply();
-            [c.red(), c.green(), c.blue()]
-        })
-        .collect();
-    let mut out = format!("{name}: {}×{}\n", pixmap.width(), pixmap.height());
-    for (colour, s) in palette_census(pixels) {
+    let (width, height, census) = png_palette_census(png).expect("the preview is a PNG");
+    let mut out = format!("{name}: {width}×{height}\n");
+    for (colour, s) in census {
         writeln!(out, "  {colour}: {:.1}%", 100.0 * s).unwrap();
     }
     out

@@ -194,9 +194,12 @@ pub fn pairs_around_bare_sites(islands: &[Polygon], sites: &[Point]) -> Vec<(usi
     pairs_around_sites(islands, &sites)
 }
 
+/// Each palette colour's name and its share of a picture's pixels.
+pub type PaletteCensus = Vec<(&'static str, f64)>;
+
 /// What a preview's pixels are, for golden tests that must not hang on single pixels: each pixel counted
 /// under the nearest of the palette's colours (white, the four tones, outline, vertex), as a share of all.
-pub fn palette_census(pixels: impl IntoIterator<Item = [u8; 3]>) -> Vec<(&'static str, f64)> {
+pub fn palette_census(pixels: impl IntoIterator<Item = [u8; 3]>) -> PaletteCensus {
     let palette: [(&str, Rgba); 7] = [
         ("white", [255, 255, 255, 255]),
         ("solid tone 0", SOLID_TONES[0]),
@@ -215,6 +218,16 @@ pub fn palette_census(pixels: impl IntoIterator<Item = [u8; 3]>) -> Vec<(&'stati
         total += 1;
     }
     palette.iter().zip(counts).map(|((name, _), n)| (*name, n as f64 / total.max(1) as f64)).collect()
+}
+
+/// [`palette_census`] of a PNG, with its width and height; `None` if the bytes are not a PNG.
+pub fn png_palette_census(png: &[u8]) -> Option<(u32, u32, PaletteCensus)> {
+    let pixmap = tiny_skia::Pixmap::decode_png(png).ok()?;
+    let pixels = pixmap.pixels().iter().map(|p| {
+        let c = p.demultiply();
+        [c.red(), c.green(), c.blue()]
+    });
+    Some((pixmap.width(), pixmap.height(), palette_census(pixels)))
 }
 
 fn box_distance(b: &BoundingBox, p: Point) -> f64 {

@@ -8,7 +8,7 @@ mod common;
 use common::{blob, cross};
 use dualtile_geom::{Point, Polygon};
 use dualtile_tiling::morph::{MorphOptions, phi};
-use dualtile_tiling::tones::palette_census;
+use dualtile_tiling::tones::png_palette_census;
 use dualtile_tiling::{Rule, SearchOptions, TileKind, Tiling, tile};
 
 /// The fixed pair of the property tests under `rule`, with the cheap search options.
@@ -81,13 +81,8 @@ fn tiles_of_one_kind_that_meet_get_different_tones_under_every_rule() {
     assert!(rules_checked.len() >= 3, "the cheap search tiles under {rules_checked:?} only");
 }
 
-fn census(png: &[u8]) -> (u32, u32, Vec<(&'static str, f64)>) {
-    let pixmap = tiny_skia::Pixmap::decode_png(png).unwrap();
-    let pixels = pixmap.pixels().iter().map(|p| {
-        let c = p.demultiply();
-        [c.red(), c.green(), c.blue()]
-    });
-    (pixmap.width(), pixmap.height(), palette_census(pixels.collect::<Vec<_>>()))
+fn census(png: &[u8]) -> (u32, u32, dualtile_tiling::tones::PaletteCensus) {
+    png_palette_census(png).expect("the preview is a PNG")
 }
 
 fn share(census: &[(&str, f64)], name: &str) -> f64 {
